@@ -1,0 +1,1 @@
+//! Brick Wang tiling with constrained boundary (Derouet-Jourdan, Kaji, Mizoguchi).
