@@ -2,8 +2,32 @@
 //!
 //! The crate follows the two papers it implements:
 //! - Liu, Li, Lu, Deussen, Tu, *Fabricable Multi-Scale Wang Tiles*: the parametric elementary tile
-//!   ([`tile`], section 4.1), the representative elementary set ([`tileset`], section 4.2), density
-//!   maps ([`density`]), tilings ([`tiling`]), the plan ([`plan`]) and its renderings ([`export`]).
+//!   ([`tile`], section 4.1), the representative elementary set ([`tileset`], section 4.2), the
+//!   Hungarian matching ([`matching`]), density maps ([`density`]), tilings ([`tiling`]), the plan
+//!   ([`plan`]) and its renderings ([`export`]).
 //! - Derouet-Jourdan, Kaji, Mizoguchi, *A linear algorithm for Brick Wang tiling* ([`brick`]).
 
 pub mod brick;
+pub mod density;
+pub mod export;
+pub mod matching;
+pub mod plan;
+pub mod tile;
+pub mod tileset;
+pub mod tiling;
+
+use std::path::PathBuf;
+
+/// Errors the library reports; each displays as one line naming the input and the problem.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file that cannot be used as input.
+    #[error("{}: {why}", path.display())]
+    Input { path: PathBuf, why: String },
+    /// A file or folder that cannot be written.
+    #[error("{}: cannot write: {why}", path.display())]
+    Output { path: PathBuf, why: String },
+    /// A parameter outside its range.
+    #[error("{0}")]
+    Param(String),
+}

@@ -1,6 +1,11 @@
 //! Subcommands. Each `run` returns the exit code; an `Err` is printed as one line and exits 2.
 
 mod brick;
+mod outputs;
+mod render;
+mod stages;
+mod tile;
+mod tileset;
 
 use std::process::ExitCode;
 
@@ -8,6 +13,7 @@ use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(name = "wangfab", version, about = "Fabricable Wang-tile halftones and brick Wang tilings")]
+#[command(after_help = "With no subcommand, tiles the shipped sample image into out/.")]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -15,15 +21,36 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Tile an image or density field with elementary Wang tiles and write the plan and renders.
+    Tile(tile::TileArgs),
+    /// Build the representative elementary tile set, print it and write it as JSON.
+    Tileset(tileset::TilesetArgs),
+    /// Re-render a saved plan.
+    Render(render::RenderArgs),
     /// Complete a brick Wang tiling of a board, or prove that none exists.
     Brick(brick::BrickArgs),
 }
 
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if e.use_stderr() => {
+            // One line: clap's first line names the argument and the problem.
+            let msg = e.to_string();
+            eprintln!("wangfab: {}", msg.lines().next().unwrap_or("bad arguments").trim_start_matches("error: "));
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+    };
     let result = match cli.command {
+        Some(Command::Tile(args)) => tile::run(args),
+        Some(Command::Tileset(args)) => tileset::run(args),
+        Some(Command::Render(args)) => render::run(args),
         Some(Command::Brick(args)) => brick::run(args),
-        None => Ok(ExitCode::SUCCESS),
+        None => tile::run_sample(),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,74 @@
+//! Writing a plan's outputs (plan.json, halftone.png, placement.png, error.png) all or nothing,
+//! and the summary table.
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use anyhow::Context;
+
+use super::stages::{format_times, stage};
+use wangfab::export::{Staged, render_cells, write_error_map, write_halftone, write_placement_map};
+use wangfab::plan::Plan;
+
+/// Default pixels per cell of the halftone.
+pub const DEFAULT_PX: usize = 32;
+/// Without an explicit `--px`, the halftone is kept to at most this many pixels a side.
+const AUTO_MAX_SIDE: usize = 16384;
+pub const MAX_PX: usize = 1024;
+
+/// `--px`, or the default lowered so that large walls stay a manageable picture.
+pub fn pixels_per_cell(px: Option<usize>, plan: &Plan) -> anyhow::Result<usize> {
+    match px {
+        Some(p) if !(1..=MAX_PX).contains(&p) => anyhow::bail!("--px {p} must be between 1 and {MAX_PX}"),
+        Some(p) => Ok(p),
+        None => Ok((AUTO_MAX_SIDE / plan.grid.cols.max(plan.grid.rows)).clamp(1, DEFAULT_PX)),
+    }
+}
+
+/// Creates `out` if needed and writes every output of `plan` into it.
+pub fn write_outputs(
+    plan: &Plan,
+    out: &Path,
+    px: usize,
+    write_plan: bool,
+    times: &mut Vec<(&'static str, Duration)>,
+) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
+    let tiles = render_cells(plan).map_err(|e| anyhow::anyhow!("cannot render the plan: {e}"))?;
+    let mut staged = Staged::new();
+    let mut written = Vec::new();
+    if write_plan {
+        let p = out.join("plan.json");
+        staged.write(&p, plan.to_json().as_bytes())?;
+        written.push(p);
+    }
+    let halftone = out.join("halftone.png");
+    stage(times, "render", || write_halftone(&tiles, px, &halftone, &mut staged))?;
+    let placement = out.join("placement.png");
+    let error = out.join("error.png");
+    write_placement_map(plan, &placement, &mut staged)?;
+    write_error_map(plan, &error, &mut staged)?;
+    staged.commit()?;
+    written.extend([halftone, placement, error]);
+    Ok(written)
+}
+
+/// The Table 1 row of the paper plus max error and stage times.
+pub fn print_summary(plan: &Plan, times: &[(&'static str, Duration)], written: &[PathBuf]) {
+    let s = &plan.stats;
+    let per_size = |m: &wangfab::plan::SizeCounts| {
+        let sizes: Vec<String> =
+            m.iter().filter(|(k, _)| *k != "total").rev().map(|(k, v)| format!("{k}x{k}: {v}")).collect();
+        format!("{} ({})", m.get("total").copied().unwrap_or(0), sizes.join(", "))
+    };
+    println!("  cells      {} x {} = {}", plan.grid.cols, plan.grid.rows, plan.grid.cols * plan.grid.rows);
+    println!("  types      {}", per_size(&s.types));
+    println!("  pieces     {}", per_size(&s.pieces));
+    println!("  reduction  {:.1}%", 100.0 * s.reduction);
+    println!("  mean error {:.2}%", 100.0 * s.mean_error);
+    println!("  max error  {:.2}%", 100.0 * s.max_error);
+    println!("  time       {}", format_times(times));
+    for p in written {
+        println!("  wrote      {}", p.display());
+    }
+}

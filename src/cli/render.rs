@@ -1,0 +1,42 @@
+//! `wangfab render PLAN`: re-render a saved plan.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+
+use super::outputs::{pixels_per_cell, print_summary, write_outputs};
+use super::stages::stage;
+use wangfab::plan::{Plan, validate};
+
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// A plan.json written by `wangfab tile`.
+    pub plan: PathBuf,
+    /// Output folder [default: the plan's folder].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Halftone pixels per cell [default: 32, fewer for walls over 16384 pixels a side].
+    #[arg(long)]
+    pub px: Option<usize>,
+}
+
+pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    let mut times = Vec::new();
+    let path = &args.plan;
+    let plan: Plan = stage(&mut times, "load", || -> anyhow::Result<Plan> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+        let plan: Plan = serde_json::from_str(&text).with_context(|| format!("{}: not a plan", path.display()))?;
+        validate(&plan).map_err(|e| anyhow::anyhow!("{}: invalid plan: {e}", path.display()))?;
+        Ok(plan)
+    })?;
+    let out = args.out.clone().unwrap_or_else(|| match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    });
+    let px = pixels_per_cell(args.px, &plan)?;
+    let written = write_outputs(&plan, &out, px, false, &mut times)?;
+    println!("wangfab: rendered {}", path.display());
+    print_summary(&plan, &times, &written);
+    Ok(ExitCode::SUCCESS)
+}

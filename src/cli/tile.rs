@@ -1,0 +1,95 @@
+//! `wangfab tile IMAGE`: density map, tile set, single-scale tiling, plan and renders.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context;
+
+use super::outputs::{pixels_per_cell, print_summary, write_outputs};
+use super::stages::stage;
+use super::tileset::TileSetOpts;
+use wangfab::density::{InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
+use wangfab::plan::validate;
+use wangfab::tiling::{Strategy, single_scale_plan, tile_single_scale};
+
+/// The sample tiled by a bare `wangfab` (Greek coins, Brooklyn Museum, no known copyright).
+const SAMPLE: &[u8] = include_bytes!("../../examples/sample.png");
+
+#[derive(clap::Args)]
+pub struct TileArgs {
+    /// Image (PNG, JPEG, TIFF) or density field (16-bit PNG, .npy).
+    pub image: PathBuf,
+    /// Columns of elementary cells (rows follow the aspect ratio unless --rows is given).
+    #[arg(long, default_value_t = 100)]
+    pub cols: usize,
+    #[arg(long)]
+    pub rows: Option<usize>,
+    #[arg(long, value_enum, default_value_t = Strategy::Optimize)]
+    pub strategy: Strategy,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Halftone pixels per cell [default: 32, fewer for walls over 16384 pixels a side].
+    #[arg(long)]
+    pub px: Option<usize>,
+    /// How densities are fitted into the tile set's range.
+    #[arg(long, value_enum, default_value_t = RangeMode::Linear)]
+    pub range: RangeMode,
+    /// What the input's values are.
+    #[arg(long, value_enum, default_value_t = InputValues::Auto)]
+    pub values: InputValues,
+    #[command(flatten)]
+    pub tileset: TileSetOpts,
+}
+
+/// Rows for `cols` columns that keep the input's aspect ratio.
+fn rows_for(cols: usize, width: usize, height: usize) -> usize {
+    ((cols as f64 * height as f64 / width as f64).round() as usize).max(1)
+}
+
+pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
+    if args.cols == 0 || args.rows == Some(0) {
+        anyhow::bail!("--cols and --rows must be at least 1");
+    }
+    let mut times = Vec::new();
+    let field = stage(&mut times, "load", || load_field(&args.image, LoadOptions { values: args.values }))?;
+    let rows = args.rows.unwrap_or_else(|| rows_for(args.cols, field.width, field.height));
+    if args.cols.saturating_mul(rows) > MAX_CELLS {
+        anyhow::bail!("{} x {rows} cells is more than the {MAX_CELLS} this build tiles", args.cols);
+    }
+    let set = stage(&mut times, "tile set", || args.tileset.load_or_build())?;
+    let mapping = Mapping { mode: args.range, range: set.params.density_range };
+    let map = density_map(&field, args.cols, rows, mapping);
+    let edges = stage(&mut times, "tiling", || tile_single_scale(&set, &map, args.strategy, args.seed));
+    let plan = single_scale_plan(&set, &map, mapping, &edges);
+    validate(&plan).map_err(|e| anyhow::anyhow!("internal error: the plan does not validate: {e}"))?;
+    let px = pixels_per_cell(args.px, &plan)?;
+    let written = write_outputs(&plan, &args.out, px, true, &mut times)?;
+    println!("wangfab: {} -> {:?} tiling", args.image.display(), args.strategy);
+    print_summary(&plan, &times, &written);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `wangfab` with no arguments: the shipped sample at 100 columns into `out/`.
+pub fn run_sample() -> anyhow::Result<ExitCode> {
+    let dir = std::env::temp_dir().join(format!("wangfab-sample-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+    let path = dir.join("sample.png");
+    std::fs::write(&path, SAMPLE).with_context(|| format!("{}: cannot write", path.display()))?;
+    let args = TileArgs {
+        image: path,
+        cols: 100,
+        rows: None,
+        strategy: Strategy::Optimize,
+        seed: 0,
+        out: Path::new("out").to_path_buf(),
+        px: None,
+        range: RangeMode::Linear,
+        values: InputValues::Auto,
+        tileset: TileSetOpts::default(),
+    };
+    let result = run(args);
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}

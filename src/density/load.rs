@@ -1,0 +1,107 @@
+//! Reading images (PNG, JPEG, TIFF, ...) and density fields (16-bit PNG, `.npy`) into a [`Field`].
+
+use std::path::Path;
+
+use image::{DynamicImage, ImageReader, Limits};
+
+use super::Field;
+use crate::Error;
+
+/// Largest input side accepted before decoding (the header is checked against it).
+pub const MAX_SIDE: u32 = 1 << 16;
+/// Largest decoder allocation.
+const MAX_ALLOC: u64 = 4 << 30;
+/// Largest tiling grid, in cells (4096 x 4096 = 16.8 million fits with room to spare).
+pub const MAX_CELLS: usize = 1 << 26;
+
+/// What the input's values mean.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InputValues {
+    /// `.npy` and 16-bit grayscale PNG are density fields, everything else images.
+    Auto,
+    /// Luminance: density = 1 - value.
+    Luminance,
+    /// The values are densities in [0, 1].
+    Density,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct LoadOptions {
+    pub values: InputValues,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions { values: InputValues::Auto }
+    }
+}
+
+/// Loads `path` as a darkness field in [0, 1].
+pub fn load_field(path: &Path, opts: LoadOptions) -> Result<Field, Error> {
+    let bad = |why: String| Error::Input { path: path.to_path_buf(), why };
+    let is_npy = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("npy"));
+    let field = if is_npy {
+        let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
+        let (width, height, values) = read_npy(&bytes).map_err(bad)?;
+        let invert = opts.values == InputValues::Luminance;
+        Field { width, height, values: values.into_iter().map(|v| if invert { 1.0 - v } else { v }).collect() }
+    } else {
+        let img = decode(path).map_err(bad)?;
+        let sixteen_bit_gray = matches!(img, DynamicImage::ImageLuma16(_));
+        let as_density = match opts.values {
+            InputValues::Auto => sixteen_bit_gray,
+            InputValues::Luminance => false,
+            InputValues::Density => true,
+        };
+        let luma = img.to_luma32f();
+        let (width, height) = (luma.width() as usize, luma.height() as usize);
+        let values = luma.into_raw().into_iter().map(|v| if as_density { v } else { 1.0 - v }).collect();
+        Field { width, height, values }
+    };
+    if field.width == 0 || field.height == 0 {
+        return Err(bad("the image has zero size".into()));
+    }
+    if let Some(v) = field.values.iter().find(|v| !v.is_finite() || !(0.0..=1.0).contains(*v)) {
+        return Err(bad(format!("value {v} is not a density in [0, 1]")));
+    }
+    Ok(field)
+}
+
+fn decode(path: &Path) -> Result<DynamicImage, String> {
+    let mut reader =
+        ImageReader::open(path).map_err(|e| e.to_string())?.with_guessed_format().map_err(|e| e.to_string())?;
+    if reader.format().is_none() {
+        return Err("not an image the decoder recognises".into());
+    }
+    let mut limits = Limits::default();
+    limits.max_image_width = Some(MAX_SIDE);
+    limits.max_image_height = Some(MAX_SIDE);
+    limits.max_alloc = Some(MAX_ALLOC);
+    reader.limits(limits);
+    reader.decode().map_err(|e| e.to_string())
+}
+
+/// A 2-D little- or big-endian `f4`/`f8` array in C order, as rows x columns.
+fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
+    let npy = npyz::NpyFile::new(bytes).map_err(|e| format!("not a .npy file: {e}"))?;
+    let shape: Vec<u64> = npy.shape().to_vec();
+    if npy.order() != npyz::Order::C {
+        return Err("Fortran-ordered arrays are not supported; save with C order".into());
+    }
+    let [rows, cols] = shape[..] else {
+        return Err(format!("expected a 2-D array, found shape {shape:?}"));
+    };
+    let (rows, cols) = (rows as usize, cols as usize);
+    if rows.saturating_mul(cols) > (MAX_SIDE as usize).pow(2) {
+        return Err(format!("array of {rows} x {cols} is too large"));
+    }
+    let descr = npy.dtype().descr();
+    let values: Vec<f32> = if descr.contains("f4") {
+        npy.into_vec::<f32>().map_err(|e| e.to_string())?
+    } else if descr.contains("f8") {
+        npy.into_vec::<f64>().map_err(|e| e.to_string())?.into_iter().map(|v| v as f32).collect()
+    } else {
+        return Err(format!("dtype {descr} is not a float array (f4 or f8)"));
+    };
+    Ok((cols, rows, values))
+}

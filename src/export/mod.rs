@@ -1,0 +1,9 @@
+//! Outputs of a plan: the halftone, placement and error images, and staged (all-or-nothing) writes.
+
+mod maps;
+mod render;
+mod staged;
+
+pub use maps::{write_error_map, write_placement_map};
+pub use render::{CellTiles, render_cells, write_halftone};
+pub use staged::Staged;

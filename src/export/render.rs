@@ -1,0 +1,91 @@
+//! The halftone: black structures on white, every cell drawn from the same polygons its density
+//! was computed from, streamed row of cells by row of cells into a 1-bit PNG so that memory stays
+//! bounded by one strip whatever the wall's size.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::Staged;
+use super::staged::io_error;
+use crate::Error;
+use crate::plan::Plan;
+use crate::tile::{Raster, TileGeometry, rasterize};
+
+/// What each cell of a plan shows: an elementary geometry and its rotation.
+pub struct CellTiles {
+    pub cols: usize,
+    pub rows: usize,
+    /// Distinct elementary geometries of the plan.
+    pub geometries: Vec<TileGeometry>,
+    /// Per cell, row-major: (index into `geometries`, clockwise quarter turns).
+    pub cells: Vec<(u32, u8)>,
+}
+
+/// Resolves every cell of a (validated) plan to its elementary tile geometry.
+pub fn render_cells(plan: &Plan) -> Result<CellTiles, String> {
+    let (cols, rows) = (plan.grid.cols, plan.grid.rows);
+    let mut geometries = Vec::with_capacity(plan.tile_types.len());
+    for t in &plan.tile_types {
+        let shape = t.shape.ok_or_else(|| format!("tile type {} has no shape to render", t.id))?;
+        let width = |c: u8| {
+            plan.edge_widths
+                .get(c as usize)
+                .copied()
+                .ok_or_else(|| format!("tile type {}: colour {c} has no width", t.id))
+        };
+        let e = &t.edges;
+        let widths = [width(e.north[0])?, width(e.east[0])?, width(e.south[0])?, width(e.west[0])?];
+        geometries.push(TileGeometry::new(widths, shape));
+    }
+    let index = plan.type_index();
+    let mut cells = vec![(u32::MAX, 0u8); cols * rows];
+    for p in &plan.placements {
+        let t = index[p.type_id.as_str()];
+        cells[p.row * cols + p.col] = (t as u32, p.rotation % 4);
+    }
+    Ok(CellTiles { cols, rows, geometries, cells })
+}
+
+/// Rasters of every geometry in its four rotations at `px` pixels per cell.
+fn rotated_rasters(geometries: &[TileGeometry], px: usize) -> Vec<[Raster; 4]> {
+    geometries
+        .iter()
+        .map(|g| {
+            let r = rasterize(&g.outline(), px);
+            [r.clone(), r.rotated(1), r.rotated(2), r.rotated(3)]
+        })
+        .collect()
+}
+
+/// Writes the halftone of `tiles` at `px` pixels per cell as a 1-bit grayscale PNG.
+pub fn write_halftone(tiles: &CellTiles, px: usize, dest: &Path, staged: &mut Staged) -> Result<(), Error> {
+    let (w, h) = (tiles.cols * px, tiles.rows * px);
+    if w > u32::MAX as usize || h > u32::MAX as usize {
+        return Err(Error::Param(format!("halftone of {w} x {h} pixels is too large; lower --px")));
+    }
+    let rasters = rotated_rasters(&tiles.geometries, px);
+    let out = staged.create(dest)?;
+    let mut enc = png::Encoder::new(out, w as u32, h as u32);
+    enc.set_color(png::ColorType::Grayscale);
+    enc.set_depth(png::BitDepth::One);
+    let err = |e: png::EncodingError| Error::Output { path: dest.to_path_buf(), why: e.to_string() };
+    let mut writer = enc.write_header().map_err(err)?;
+    let mut stream = writer.stream_writer().map_err(err)?;
+    let mut line = vec![0u8; w.div_ceil(8)];
+    for r in 0..tiles.rows {
+        let row_cells = &tiles.cells[r * tiles.cols..(r + 1) * tiles.cols];
+        for y in 0..px {
+            line.iter_mut().for_each(|b| *b = 0xff);
+            for (c, &(t, rot)) in row_cells.iter().enumerate() {
+                let src = &rasters[t as usize][rot as usize].black[y * px..(y + 1) * px];
+                for (x, _) in src.iter().enumerate().filter(|(_, b)| **b) {
+                    let at = c * px + x;
+                    line[at / 8] &= !(0x80 >> (at % 8));
+                }
+            }
+            stream.write_all(&line).map_err(io_error(dest))?;
+        }
+    }
+    stream.finish().map_err(err)?;
+    Ok(())
+}

@@ -1,0 +1,110 @@
+//! Independent validity check of a plan: every cell covered exactly once, every unit edge matching
+//! across tiles, well-formed tile types, and stats equal to their recomputation.
+
+use std::collections::HashSet;
+
+use super::{FORMAT, Plan, compute_stats};
+
+/// Marks a unit edge that lies inside a combined tile (its colour is not on the tile's boundary).
+const INTERIOR: u8 = u8::MAX;
+
+/// Checks `plan`; the error says what is wrong and where.
+pub fn validate(plan: &Plan) -> Result<(), String> {
+    if plan.format != FORMAT {
+        return Err(format!("format is {:?}, expected {FORMAT:?}", plan.format));
+    }
+    let (cols, rows) = (plan.grid.cols, plan.grid.rows);
+    if cols == 0 || rows == 0 {
+        return Err(format!("grid {cols} x {rows} is empty"));
+    }
+    let t = &plan.target;
+    if t.cols != cols || t.rows != rows || t.density.len() != cols * rows {
+        return Err(format!(
+            "target is {} x {} with {} values, grid is {cols} x {rows}",
+            t.cols,
+            t.rows,
+            t.density.len()
+        ));
+    }
+    if plan.edge_widths.len() != plan.colors {
+        return Err(format!("{} edge widths for {} colours", plan.edge_widths.len(), plan.colors));
+    }
+    let mut ids = HashSet::new();
+    for ty in &plan.tile_types {
+        if !ids.insert(ty.id.as_str()) {
+            return Err(format!("tile type {} is listed twice", ty.id));
+        }
+        let k = ty.size;
+        let e = &ty.edges;
+        if k == 0 || [&e.north, &e.east, &e.south, &e.west].iter().any(|v| v.len() != k) {
+            return Err(format!("tile type {}: edges must list {k} colours each", ty.id));
+        }
+        if [&e.north, &e.east, &e.south, &e.west].iter().any(|v| v.iter().any(|&c| c as usize >= plan.colors)) {
+            return Err(format!("tile type {}: edge colour out of range", ty.id));
+        }
+        if ty.density.len() != k * k || ty.density.iter().any(|d| !(0.0..=1.0).contains(d)) {
+            return Err(format!("tile type {}: density must be {} values in [0, 1]", ty.id, k * k));
+        }
+    }
+    let index = plan.type_index();
+    // Per cell: covering placement and its four unit-edge colours (INTERIOR inside combined tiles).
+    let mut owner = vec![usize::MAX; cols * rows];
+    let mut edges = vec![[INTERIOR; 4]; cols * rows];
+    for (pi, p) in plan.placements.iter().enumerate() {
+        let ty = index
+            .get(p.type_id.as_str())
+            .map(|&i| &plan.tile_types[i])
+            .ok_or_else(|| format!("placement {pi} at ({}, {}) uses unknown type {}", p.col, p.row, p.type_id))?;
+        let k = ty.size;
+        if p.rotation > 3 {
+            return Err(format!("placement {pi}: rotation {} is not 0..3", p.rotation));
+        }
+        if p.col + k > cols || p.row + k > rows {
+            return Err(format!("placement {pi} of {} at ({}, {}) leaves the grid", ty.id, p.col, p.row));
+        }
+        let e = ty.edges.rotated(p.rotation);
+        for i in 0..k {
+            for j in 0..k {
+                let cell = (p.row + i) * cols + p.col + j;
+                if owner[cell] != usize::MAX {
+                    return Err(format!("cell ({}, {}) is covered twice", p.col + j, p.row + i));
+                }
+                owner[cell] = pi;
+            }
+            edges[p.row * cols + p.col + i][0] = e.north[i];
+            edges[(p.row + k - 1) * cols + p.col + i][2] = e.south[i];
+            edges[(p.row + i) * cols + p.col][3] = e.west[i];
+            edges[(p.row + i) * cols + p.col + k - 1][1] = e.east[i];
+        }
+    }
+    if let Some(cell) = owner.iter().position(|&o| o == usize::MAX) {
+        return Err(format!("cell ({}, {}) is not covered", cell % cols, cell / cols));
+    }
+    for r in 0..rows {
+        for c in 0..cols {
+            let cell = r * cols + c;
+            if c + 1 < cols && owner[cell] != owner[cell + 1] && edges[cell][1] != edges[cell + 1][3] {
+                return Err(format!("edge between ({c}, {r}) and ({}, {r}) does not match", c + 1));
+            }
+            if r + 1 < rows && owner[cell] != owner[cell + cols] && edges[cell][2] != edges[cell + cols][0] {
+                return Err(format!("edge between ({c}, {r}) and ({c}, {}) does not match", r + 1));
+            }
+        }
+    }
+    let types_listed = plan.tile_types.len();
+    let used: HashSet<&str> = plan.placements.iter().map(|p| p.type_id.as_str()).collect();
+    if used.len() != types_listed {
+        return Err(format!("{} tile types listed but {} placed", types_listed, used.len()));
+    }
+    let s = compute_stats(plan);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
+    if s.pieces != plan.stats.pieces
+        || s.types != plan.stats.types
+        || !close(s.reduction, plan.stats.reduction)
+        || !close(s.mean_error, plan.stats.mean_error)
+        || !close(s.max_error, plan.stats.max_error)
+    {
+        return Err(format!("stats differ from their recomputation {s:?}"));
+    }
+    Ok(())
+}

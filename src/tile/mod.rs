@@ -1,0 +1,25 @@
+//! The parametric elementary tile ("Fabricable Multi-Scale Wang Tiles", section 4.1).
+//!
+//! A unit square, `x` to the right and `y` downwards. Each edge carries one black segment centred on
+//! the edge midpoint (`v = 0.5`) whose width is the edge's colour. The interior joins the four
+//! segments into one black piece: the white parts are four *corner bites*, each bounded by a
+//! superellipse quadrant that leaves one edge segment's endpoint perpendicular to the edge and
+//! reaches the next edge segment's endpoint perpendicular to that edge, so that bands run smoothly
+//! from one edge width to the other (the paper's elliptic arcs are the exponent-2 case).
+//!
+//! Two connection rules shape the interior (see [`Rule`]): `cross`, straight bands between opposite
+//! edges, and `ring`, four arcs between adjacent edges around a central white hole. The density of a
+//! tile is the exact area of the polygon obtained by flattening its outline ([`Outline::area`]); the
+//! renderer rasterises that same polygon, so what is cut is what was counted.
+
+mod geometry;
+mod raster;
+
+pub use geometry::{Outline, Rule, Shape, TileGeometry};
+pub use raster::{Raster, rasterize};
+
+/// Edge order used everywhere in wangfab: north, east, south, west (clockwise from the top).
+pub const NORTH: usize = 0;
+pub const EAST: usize = 1;
+pub const SOUTH: usize = 2;
+pub const WEST: usize = 3;

@@ -1,0 +1,160 @@
+//! Tile sets: the edge palette, boundary classes and the representative elementary set (RES).
+
+mod classes;
+mod res;
+mod widths;
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+pub use classes::{BoundaryClasses, class_count, rotate, rotate_cw};
+pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape};
+pub use widths::{reference_density, width_for_density};
+
+use crate::Error;
+use crate::tile::TileGeometry;
+
+/// Parameters of a tile set (sections 4.1 and 4.2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TileSetParams {
+    /// Number of edge colours (segment widths); the paper uses 3.
+    pub colors: usize,
+    /// Densities the set covers; images are mapped onto this range.
+    pub density_range: (f64, f64),
+    /// Thinnest black band and smallest white hole, in units of the tile side.
+    pub min_feature: f64,
+    /// Bite exponent of the reference cross used for the edge widths' bisection.
+    pub default_exponent: f64,
+}
+
+impl Default for TileSetParams {
+    fn default() -> Self {
+        TileSetParams { colors: 3, density_range: (0.1, 0.9), min_feature: 0.03, default_exponent: 6.0 }
+    }
+}
+
+/// One tile of the RES, in its canonical orientation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ElementaryTile {
+    pub id: String,
+    pub class: usize,
+    /// Edge colours (north, east, south, west) = the class's canonical tuple.
+    pub edges: [u8; 4],
+    pub geometry: TileGeometry,
+    pub density: f64,
+    /// The RES target density this tile was matched to.
+    pub target: f64,
+}
+
+/// The elementary tile set: one tile per boundary class.
+#[derive(Clone, Debug)]
+pub struct TileSet {
+    pub params: TileSetParams,
+    /// Segment width of each colour, thinnest first.
+    pub edge_widths: Vec<f64>,
+    pub classes: BoundaryClasses,
+    /// Indexed by class.
+    pub elementary: Vec<ElementaryTile>,
+    /// Density of the tile placed for each edge tuple index (see [`BoundaryClasses::index`]).
+    tuple_density: Vec<f64>,
+}
+
+/// The tile set file (`wangfab tileset` writes it, `wangfab tile --tileset` reads it).
+#[derive(Serialize, Deserialize)]
+struct TileSetFile {
+    format: String,
+    params: TileSetParams,
+    edge_widths: Vec<f64>,
+    elementary: Vec<ElementaryTile>,
+}
+
+const FORMAT: &str = "wangfab-tileset/1";
+
+impl TileSet {
+    /// Builds the palette by bisection and the RES by Hungarian matching.
+    pub fn build(params: TileSetParams) -> Result<TileSet, Error> {
+        let (lo, hi) = params.density_range;
+        if !(params.colors >= 2 && params.colors <= 6) {
+            return Err(Error::Param(format!("colors must be 2 to 6, not {}", params.colors)));
+        }
+        if !(0.0 < lo && lo < hi && hi < 1.0) {
+            return Err(Error::Param(format!("density range [{lo}, {hi}] must satisfy 0 < lo < hi < 1")));
+        }
+        let n = params.colors;
+        let edge_widths = (0..n)
+            .map(|i| {
+                let t = lo + (hi - lo) * i as f64 / (n - 1) as f64;
+                width_for_density(t, params.default_exponent)
+                    .filter(|&l| l >= params.min_feature && l <= 1.0 - 2.0 * params.min_feature)
+                    .ok_or_else(|| Error::Param(format!("no fabricable edge width gives density {t}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let classes = BoundaryClasses::new(n);
+        let elementary = res::build_res(&params, &classes, &edge_widths);
+        Ok(Self::assemble(params, edge_widths, classes, elementary))
+    }
+
+    fn assemble(
+        params: TileSetParams,
+        edge_widths: Vec<f64>,
+        classes: BoundaryClasses,
+        elementary: Vec<ElementaryTile>,
+    ) -> TileSet {
+        let tuple_density =
+            (0..params.colors.pow(4)).map(|i| elementary[classes.classify_index(i).0].density).collect();
+        TileSet { params, edge_widths, classes, elementary, tuple_density }
+    }
+
+    /// Density of the elementary tile with edge tuple index `i` (any rotation).
+    #[inline]
+    pub fn tuple_density(&self, i: usize) -> f64 {
+        self.tuple_density[i]
+    }
+
+    pub fn colors(&self) -> usize {
+        self.params.colors
+    }
+
+    pub fn to_json(&self) -> String {
+        let file = TileSetFile {
+            format: FORMAT.into(),
+            params: self.params.clone(),
+            edge_widths: self.edge_widths.clone(),
+            elementary: self.elementary.clone(),
+        };
+        serde_json::to_string_pretty(&file).expect("tile sets serialise")
+    }
+
+    /// Reads and checks a tile set file: format, one tile per class with the class's edges, widths
+    /// matching the palette, and every geometry fabricable.
+    pub fn from_json(path: &Path, text: &str) -> Result<TileSet, Error> {
+        let bad = |why: String| Error::Input { path: path.to_path_buf(), why };
+        let mut file: TileSetFile = serde_json::from_str(text).map_err(|e| bad(format!("not a tile set: {e}")))?;
+        if file.format != FORMAT {
+            return Err(bad(format!("format is {:?}, expected {FORMAT:?}", file.format)));
+        }
+        let p = &file.params;
+        if !(2..=6).contains(&p.colors) || file.edge_widths.len() != p.colors {
+            return Err(bad(format!("{} edge widths for {} colours", file.edge_widths.len(), p.colors)));
+        }
+        let classes = BoundaryClasses::new(p.colors);
+        if file.elementary.len() != classes.len() {
+            return Err(bad(format!("{} elementary tiles, expected {}", file.elementary.len(), classes.len())));
+        }
+        for (class, t) in file.elementary.iter_mut().enumerate() {
+            let widths = classes.rep(class).map(|c| file.edge_widths[c as usize]);
+            if t.class != class || t.edges != classes.rep(class) || t.geometry.widths != widths {
+                return Err(bad(format!("tile {} does not have the edges of class {class}", t.id)));
+            }
+            t.geometry.check(p.min_feature).map_err(|e| bad(format!("tile {}: {e}", t.id)))?;
+            t.density = t.geometry.density();
+        }
+        Ok(Self::assemble(file.params, file.edge_widths, classes, file.elementary))
+    }
+
+    /// The geometry of class `class`.
+    pub fn geometry(&self, class: usize) -> &TileGeometry {
+        &self.elementary[class].geometry
+    }
+}
