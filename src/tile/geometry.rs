@@ -83,9 +83,14 @@ impl TileGeometry {
             // The bite curve K + a cos^(2/p) u + b sin^(2/p) v runs from the end of edge c's
             // segment (theta = 0) to the start of edge c+1's segment (theta = pi/2).
             for i in 0..=SEGMENTS_PER_BITE {
-                let theta = std::f64::consts::FRAC_PI_2 * i as f64 / SEGMENTS_PER_BITE as f64;
-                let (s, co) = theta.sin_cos();
-                pts.push(k + a * co.max(0.0).powf(2.0 / p) * u + b * s.max(0.0).powf(2.0 / p) * v);
+                // The ends are set exactly: cos(pi/2) is 6e-17 in floating point, and its
+                // 2/p-th power is far from 0.
+                let (s, co) = match i {
+                    0 => (0.0, 1.0),
+                    SEGMENTS_PER_BITE => (1.0, 0.0),
+                    _ => (std::f64::consts::FRAC_PI_2 * i as f64 / SEGMENTS_PER_BITE as f64).sin_cos(),
+                };
+                pts.push(k + a * co.powf(2.0 / p) * u + b * s.powf(2.0 / p) * v);
             }
         }
         pts
