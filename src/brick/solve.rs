@@ -1,0 +1,257 @@
+//! Deciding and solving (section 4), component by component, in time linear in the cells:
+//!
+//! 1. A depth-first traversal looks for a cycle ([`Dfs`]). Without one the component is a tree,
+//!    solved or refuted by the condition propagation of Lemma 15 ([`tree`](super::tree)).
+//! 2. With a chordless cycle U, everything else is tiled from the leaves of a spanning forest
+//!    rooted at U (Lemma 9, [`sequential`](super::sequential)), then U by Lemma 12
+//!    ([`cycle`](super::cycle)). By Theorem 13 such a component is always solvable.
+//!
+//! On a torus a cycle may run straight round it without a corner; then a cycle with a corner is
+//! looked for among the traversal's other cycles, and failing that [`torus`](super::torus) decides.
+
+use std::fmt;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use thiserror::Error;
+
+use super::board::Board;
+use super::condition::Condition;
+use super::cycle::{chordless_with_corner, cycle_sides, has_corner, tile_cycle};
+use super::grid::{FREE, Grid};
+use super::sequential::tile_towards_roots;
+use super::tiles::BrickTiles;
+use super::tileset::Permissive;
+use super::torus::tile_straight_ring;
+use super::traverse::{Dfs, ON_CYCLE, ROOT, SEEN_BFS, SEEN_DFS, bfs_forest};
+use super::tree::{descend, propagate, tile_cell};
+
+/// The shape of a connected component of the cells to be tiled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// Contains a cycle with a corner: always solvable (Theorem 13).
+    Cycle,
+    /// A tree: solvable for some boundaries only (Theorem 13), decided by Lemma 15.
+    Tree,
+    /// Periodic boards only: its cycles all run straight round the torus; not always solvable.
+    StraightCycles,
+}
+
+impl Shape {
+    pub fn always_solvable(self) -> bool {
+        self == Shape::Cycle
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    Solved,
+    /// No tiling exists; `cell` is where the conditions conflict.
+    NoTiling {
+        cell: (usize, usize),
+        reason: String,
+    },
+    /// A torus component with several straight cycles and no cycle with a corner.
+    Unsupported(String),
+}
+
+/// What the solver found out about one connected component.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ComponentReport {
+    /// Components are numbered from 0 in the order of their first cell, row by row.
+    pub index: usize,
+    pub first_cell: (usize, usize),
+    pub cells: usize,
+    pub shape: Shape,
+    pub outcome: Outcome,
+}
+
+impl fmt::Display for ComponentReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (x, y) = self.first_cell;
+        write!(f, "component {} (from cell ({x}, {y}), {} cells): ", self.index, self.cells)?;
+        f.write_str(match self.shape {
+            Shape::Cycle => "contains a cycle, always solvable (Theorem 13)",
+            Shape::Tree => "a tree, solvable for some boundaries only (Theorem 13)",
+            Shape::StraightCycles => "its cycles all run straight round the torus, not always solvable",
+        })?;
+        match &self.outcome {
+            Outcome::Solved => write!(f, "; tiled"),
+            Outcome::NoTiling { cell: (cx, cy), reason } => {
+                write!(f, "; no tiling exists: at cell ({cx}, {cy}) {reason}")
+            }
+            Outcome::Unsupported(why) => write!(f, "; not decided: {why}"),
+        }
+    }
+}
+
+/// A board that was not tiled: the first component that could not be, and how many more.
+#[derive(Clone, Debug, Error)]
+#[error("{component}{}", if *others > 0 { format!(" (and {others} more components)") } else { String::new() })]
+pub struct Unsolved {
+    pub component: ComponentReport,
+    pub others: usize,
+}
+
+impl Unsolved {
+    /// Whether it is proved that no tiling exists (rather than left undecided).
+    pub fn proved(&self) -> bool {
+        matches!(self.component.outcome, Outcome::NoTiling { .. })
+    }
+}
+
+/// Solves `board`: every free cell tiled, choices drawn from a generator seeded with `seed`.
+pub fn solve(board: &Board, seed: u64) -> Result<Board, Unsolved> {
+    let (grid, reports) = analyse(board, seed);
+    let mut failed = reports.into_iter().filter(|r| r.outcome != Outcome::Solved);
+    match failed.next() {
+        None => Ok(board.with_tiling(grid)),
+        Some(component) => Err(Unsolved { component, others: failed.count() }),
+    }
+}
+
+/// One report per component, as for `wangfab brick --check`.
+pub fn check(board: &Board) -> Vec<ComponentReport> {
+    analyse(board, 0).1
+}
+
+fn analyse(board: &Board, seed: u64) -> (Grid, Vec<ComponentReport>) {
+    let grid = board.grid.clone();
+    let len = grid.len();
+    let mut solver = Solver {
+        grid,
+        colors: board.colors(),
+        tiles: BrickTiles::permissive(board.colors()),
+        rng: ChaCha8Rng::seed_from_u64(seed),
+        mark: vec![0; len],
+        order: Vec::new(),
+        cond: Vec::new(),
+        dfs: Dfs::default(),
+    };
+    let mut reports = Vec::new();
+    for y in 0..board.rows() {
+        for x in 0..board.cols() {
+            let i = solver.grid.index(x, y);
+            if solver.grid.kind[i] == FREE && solver.mark[i] & (SEEN_DFS | SEEN_BFS) == 0 {
+                let (shape, cells, outcome) = solver.component(i);
+                reports.push(ComponentReport { index: reports.len(), first_cell: (x, y), cells, shape, outcome });
+            }
+        }
+    }
+    (solver.grid, reports)
+}
+
+struct Solver {
+    grid: Grid,
+    colors: usize,
+    tiles: Permissive<BrickTiles>,
+    rng: ChaCha8Rng,
+    mark: Vec<u8>,
+    /// Cells of the current component in traversal order.
+    order: Vec<u32>,
+    /// Lemma 15 condition on each cell's parent leg (allocated at the first tree).
+    cond: Vec<u16>,
+    dfs: Dfs,
+}
+
+impl Solver {
+    fn component(&mut self, start: usize) -> (Shape, usize, Outcome) {
+        self.dfs.start(&self.grid, &mut self.mark, &mut self.order, start);
+        let Some((u, back)) = self.dfs.next_back_edges(&self.grid, &mut self.mark, &mut self.order) else {
+            return self.tree();
+        };
+        let cycle = self.dfs.first_cycle(&self.grid, u, back);
+        if has_corner(&cycle_sides(&self.grid, &cycle)) {
+            (Shape::Cycle, self.cycle(&cycle), Outcome::Solved)
+        } else {
+            self.torus(u, back)
+        }
+    }
+
+    fn conditions(&mut self) -> &mut [u16] {
+        if self.cond.is_empty() {
+            self.cond = vec![0; self.grid.len()];
+        }
+        &mut self.cond
+    }
+
+    /// Lemma 15 on a tree component, rooted at the traversal's first cell.
+    fn tree(&mut self) -> (Shape, usize, Outcome) {
+        self.conditions();
+        let (grid, mark, order, cond) = (&mut self.grid, &self.mark, &self.order, &mut self.cond);
+        let root = order[0] as usize;
+        propagate(grid, mark, &order[1..], cond);
+        let outcome = match tile_cell(grid, mark, cond, root, self.colors, &mut self.rng) {
+            Ok(()) => {
+                descend(grid, mark, &order[1..], cond, self.colors, &mut self.rng);
+                Outcome::Solved
+            }
+            Err(conds) => Outcome::NoTiling { cell: grid.coords(root), reason: describe(conds) },
+        };
+        (Shape::Tree, order.len(), outcome)
+    }
+
+    /// Lemma 9 towards the chordless cycle, then Lemma 12 on it; returns the component's size.
+    fn cycle(&mut self, cycle: &[usize]) -> usize {
+        for &z in cycle {
+            self.mark[z] = (self.mark[z] & SEEN_DFS) | SEEN_BFS | ON_CYCLE | ROOT;
+        }
+        bfs_forest(&self.grid, &mut self.mark, cycle, &mut self.order);
+        let leaves_first = self.order.iter().rev().map(|&i| i as usize);
+        tile_towards_roots(&mut self.grid, leaves_first, &self.mark, &self.tiles, &mut self.rng);
+        tile_cycle(&mut self.grid, cycle, &self.tiles, self.colors, &mut self.rng);
+        cycle.len() + self.order.len()
+    }
+
+    /// The first cycle of a torus component runs straight round it: go through the traversal's
+    /// back edges for a cycle with a corner.
+    fn torus(&mut self, mut u: usize, mut back: u8) -> (Shape, usize, Outcome) {
+        let mut straight = Vec::new();
+        let mut count = 0;
+        loop {
+            for side in (0..4).filter(|s| back >> s & 1 != 0) {
+                let cycle = self.dfs.fundamental_cycle(self.grid.step(u, side));
+                if has_corner(&cycle_sides(&self.grid, &cycle)) {
+                    let cycle = chordless_with_corner(&self.grid, cycle);
+                    return (Shape::Cycle, self.cycle(&cycle), Outcome::Solved);
+                }
+                count += 1;
+                if straight.is_empty() {
+                    straight = cycle;
+                }
+            }
+            match self.dfs.next_back_edges(&self.grid, &mut self.mark, &mut self.order) {
+                Some(next) => (u, back) = next,
+                None => break,
+            }
+        }
+        let cells = self.order.len();
+        if count > 1 {
+            let why = format!("{count} cycles all run straight round the torus; only one such cycle is supported");
+            return (Shape::StraightCycles, cells, Outcome::Unsupported(why));
+        }
+        self.conditions();
+        let outcome = match tile_straight_ring(
+            &mut self.grid,
+            &mut self.mark,
+            &mut self.order,
+            &mut self.cond,
+            &straight,
+            self.colors,
+            &mut self.rng,
+        ) {
+            Ok(()) => Outcome::Solved,
+            Err(cell) => Outcome::NoTiling {
+                cell: self.grid.coords(cell),
+                reason: "the cycle running straight round the torus would have to change colour here and nowhere else"
+                    .into(),
+            },
+        };
+        (Shape::StraightCycles, cells, outcome)
+    }
+}
+
+fn describe(conds: [Condition; 4]) -> String {
+    let [e, n, w, s] = conds;
+    format!("the conditions on its legs (east {e}, north {n}, west {w}, south {s}) admit no brick tile")
+}
