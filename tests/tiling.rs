@@ -15,8 +15,8 @@ use wangfab::tiling::{Strategy as Tiler, single_scale_plan, tile_single_scale};
 
 static SET: LazyLock<TileSet> = LazyLock::new(default_set);
 
-fn plan_for(map: &DensityMap, strategy: Tiler, seed: u64) -> Plan {
-    let edges = tile_single_scale(&SET, map, strategy, seed);
+fn plan_for(map: &DensityMap, strategy: Tiler) -> Plan {
+    let edges = tile_single_scale(&SET, map, strategy);
     single_scale_plan(&SET, map, linear(&SET), &edges)
 }
 
@@ -38,17 +38,17 @@ fn random_map() -> impl Strategy<Value = DensityMap> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     #[test]
-    fn every_plan_validates(map in random_map(), seed in 0u64..1000, greedy in any::<bool>()) {
+    fn every_plan_validates(map in random_map(), greedy in any::<bool>()) {
         let strategy = if greedy { Tiler::Scanline } else { Tiler::Optimize };
-        let plan = plan_for(&map, strategy, seed);
+        let plan = plan_for(&map, strategy);
         prop_assert_eq!(validate(&plan), Ok(()));
         prop_assert_eq!(plan.placements.len(), map.cols * map.rows);
     }
 
     #[test]
     fn optimize_is_never_worse_than_scanline(map in random_map()) {
-        let greedy = plan_for(&map, Tiler::Scanline, 0).stats.mean_error;
-        let opt = plan_for(&map, Tiler::Optimize, 0).stats.mean_error;
+        let greedy = plan_for(&map, Tiler::Scanline).stats.mean_error;
+        let opt = plan_for(&map, Tiler::Optimize).stats.mean_error;
         prop_assert!(opt <= greedy + 1e-12, "{} > {}", opt, greedy);
     }
 }
@@ -58,8 +58,8 @@ fn optimize_beats_scanline_on_every_image() {
     for cols in [100, 200] {
         for name in IMAGES {
             let map = image_map(&SET, name, cols);
-            let greedy = plan_for(&map, Tiler::Scanline, 0).stats.mean_error;
-            let opt = plan_for(&map, Tiler::Optimize, 0).stats.mean_error;
+            let greedy = plan_for(&map, Tiler::Scanline).stats.mean_error;
+            let opt = plan_for(&map, Tiler::Optimize).stats.mean_error;
             println!("{name} at {cols} columns: scanline {greedy:.4}, optimize {opt:.4}");
             assert!(opt < greedy, "{name} at {cols}: optimize {opt} not below scanline {greedy}");
         }
@@ -69,8 +69,8 @@ fn optimize_beats_scanline_on_every_image() {
 #[test]
 fn plans_are_deterministic_and_round_trip() {
     let map = image_map(&SET, "moon.png", 60);
-    let a = plan_for(&map, Tiler::Optimize, 7);
-    let b = plan_for(&map, Tiler::Optimize, 7);
+    let a = plan_for(&map, Tiler::Optimize);
+    let b = plan_for(&map, Tiler::Optimize);
     assert_eq!(a.to_json(), b.to_json());
     let back: Plan = serde_json::from_str(&a.to_json()).unwrap();
     assert_eq!(back, a);
@@ -81,7 +81,7 @@ fn plans_are_deterministic_and_round_trip() {
 #[test]
 fn the_plan_file_has_the_agreed_names() {
     let map = image_map(&SET, "horse.png", 12);
-    let v: serde_json::Value = serde_json::from_str(&plan_for(&map, Tiler::Optimize, 0).to_json()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&plan_for(&map, Tiler::Optimize).to_json()).unwrap();
     assert_eq!(v["format"], "wangfab-plan/1");
     for key in ["grid", "colors", "edge_widths", "target", "tile_types", "placements", "stats"] {
         assert!(v.get(key).is_some(), "missing {key}");
@@ -108,7 +108,7 @@ fn the_plan_file_has_the_agreed_names() {
 #[test]
 fn validation_catches_broken_plans() {
     let map = image_map(&SET, "coins.png", 10);
-    let good = plan_for(&map, Tiler::Optimize, 0);
+    let good = plan_for(&map, Tiler::Optimize);
     let broken = |f: &dyn Fn(&mut Plan)| {
         let mut p = good.clone();
         f(&mut p);
@@ -137,7 +137,7 @@ fn validation_catches_broken_plans() {
 #[test]
 fn stats_match_an_independent_count() {
     let map = image_map(&SET, "text.png", 40);
-    let plan = plan_for(&map, Tiler::Optimize, 0);
+    let plan = plan_for(&map, Tiler::Optimize);
     let s = compute_stats(&plan);
     let density: std::collections::HashMap<&str, f64> =
         plan.tile_types.iter().map(|t| (t.id.as_str(), t.density[0])).collect();
@@ -156,7 +156,7 @@ fn stats_match_an_independent_count() {
 #[test]
 fn halftone_cells_have_their_tiles_density() {
     let map = image_map(&SET, "coins.png", 16);
-    let plan = plan_for(&map, Tiler::Optimize, 0);
+    let plan = plan_for(&map, Tiler::Optimize);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("halftone.png");
     let mut staged = Staged::new();

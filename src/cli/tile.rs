@@ -26,8 +26,6 @@ pub struct TileArgs {
     pub rows: Option<usize>,
     #[arg(long, value_enum, default_value_t = Strategy::Optimize)]
     pub strategy: Strategy,
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Halftone pixels per cell [default: 32, fewer for walls over 16384 pixels a side].
@@ -61,7 +59,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let set = stage(&mut times, "tile set", || args.tileset.load_or_build())?;
     let mapping = Mapping { mode: args.range, range: set.params.density_range };
     let map = density_map(&field, args.cols, rows, mapping);
-    let edges = stage(&mut times, "tiling", || tile_single_scale(&set, &map, args.strategy, args.seed));
+    let edges = stage(&mut times, "tiling", || tile_single_scale(&set, &map, args.strategy));
     let plan = single_scale_plan(&set, &map, mapping, &edges);
     validate(&plan).map_err(|e| anyhow::anyhow!("internal error: the plan does not validate: {e}"))?;
     let px = pixels_per_cell(args.px, &plan)?;
@@ -82,7 +80,6 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         cols: 100,
         rows: None,
         strategy: Strategy::Optimize,
-        seed: 0,
         out: Path::new("out").to_path_buf(),
         px: None,
         range: RangeMode::Linear,

@@ -32,11 +32,11 @@ pub enum Strategy {
 }
 
 /// Tiles `map` with elementary tiles only.
-pub fn tile_single_scale(set: &TileSet, map: &DensityMap, strategy: Strategy, seed: u64) -> EdgeGrid {
+pub fn tile_single_scale(set: &TileSet, map: &DensityMap, strategy: Strategy) -> EdgeGrid {
     let greedy = scanline(set, map);
     match strategy {
         Strategy::Scanline => greedy,
-        Strategy::Optimize => optimize(set, map, greedy, &OptimizeOptions { seed, ..OptimizeOptions::default() }),
+        Strategy::Optimize => optimize(set, map, greedy, &OptimizeOptions::default()),
     }
 }
 

@@ -1,14 +1,13 @@
-//! Global single-scale optimiser: block-coordinate descent with exact chains.
+//! Global single-scale optimiser: block-coordinate descent with exact strip moves.
 //!
 //! The objective, the sum over cells of |target - density(class of its 4 edges)|, is a Markov
-//! random field whose variables are the unit edges. With all vertical edges fixed, the horizontal
-//! edges of one column form a chain (cell r depends on the edges above and below it only), which
-//! dynamic programming minimises exactly; likewise the vertical edges of a row once the horizontal
-//! ones are fixed. Alternating the two passes never increases the error; all columns (rows) are
-//! independent and run in parallel. Seeded perturbation rounds then escape local minima.
+//! random field whose variables are the unit edges. Given every other edge, the vertical edges of
+//! one row form a chain (each cell sees its west and east edge), and each cell's south edge hangs
+//! off that chain as a leaf (it also touches only the cell below, whose other edges are fixed):
+//! dynamic programming minimises the whole strip exactly in O(cols n^3). Strips two rows apart
+//! share no cost term, so the even rows run in parallel, then the odd ones; columns likewise. Each
+//! move is exact, so the error never increases; sweeps repeat until they stop paying.
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use super::EdgeGrid;
@@ -17,116 +16,214 @@ use crate::tileset::TileSet;
 
 #[derive(Clone, Debug)]
 pub struct OptimizeOptions {
-    /// Row + column passes at most per descent.
+    /// Sweeps (row and column strip moves) at most.
     pub max_sweeps: usize,
-    /// Perturb-and-descend rounds after the first descent (iterated local search).
-    pub perturb_rounds: usize,
-    /// Fraction of edges recoloured at random in a perturbation.
-    pub perturb_fraction: f64,
-    pub seed: u64,
+    /// Stop once a sweep lowers the total error by less than this fraction of it.
+    pub min_gain: f64,
 }
 
 impl Default for OptimizeOptions {
     fn default() -> Self {
-        OptimizeOptions { max_sweeps: 40, perturb_rounds: 3, perturb_fraction: 0.03, seed: 0 }
+        OptimizeOptions { max_sweeps: 30, min_gain: 1e-3 }
     }
 }
 
-/// Exact minimisation of a chain of `len` cells over `len + 1` variables with `n` states:
-/// `cost(i, a, b)` is the error of cell i given variable i = a and variable i + 1 = b. Ties go to
-/// the lowest state, so the result is deterministic.
-fn solve_chain(len: usize, n: usize, cost: impl Fn(usize, usize, usize) -> f32, back: &mut Vec<u8>, out: &mut [u8]) {
+/// Columns whose chains one task solves together: each row of the block is read contiguously.
+const COLUMN_BLOCK: usize = 32;
+
+/// Exact minimisation of `lanes` independent chains of `len` cells over `len + 1` variables with
+/// `n` states each. `table[(i * lanes + lane) * n * n + a * n + b]` is the cost of cell i of chain
+/// `lane` given variable i = a and variable i + 1 = b. Writes variable i of chain `lane` to
+/// `out[i * lanes + lane]`. Ties go to the lowest state, so results are deterministic.
+fn solve_chains(len: usize, lanes: usize, n: usize, table: &[f32], back: &mut Vec<u8>, out: &mut [u8]) {
     back.clear();
-    back.resize(len * n, 0);
-    let mut dp = [0f32; 8];
+    back.resize(len * lanes * n, 0);
+    let mut dp = vec![[0f32; 8]; lanes];
     for i in 0..len {
-        let mut next = [f32::INFINITY; 8];
-        for b in 0..n {
+        for (lane, d) in dp.iter_mut().enumerate() {
+            let cell = (i * lanes + lane) * n;
+            let costs = &table[cell * n..][..n * n];
+            let bp = &mut back[cell..][..n];
+            let mut next = [f32::INFINITY; 8];
             for a in 0..n {
-                let v = dp[a] + cost(i, a, b);
-                if v < next[b] {
-                    next[b] = v;
-                    back[i * n + b] = a as u8;
+                for b in 0..n {
+                    let v = d[a] + costs[a * n + b];
+                    if v < next[b] {
+                        next[b] = v;
+                        bp[b] = a as u8;
+                    }
+                }
+            }
+            *d = next;
+        }
+    }
+    for (lane, d) in dp.iter().enumerate() {
+        let mut s = (0..n).fold(0, |best, s| if d[s] < d[best] { s } else { best });
+        out[len * lanes + lane] = s as u8;
+        for i in (0..len).rev() {
+            s = back[(i * lanes + lane) * n + s] as usize;
+            out[i * lanes + lane] = s as u8;
+        }
+    }
+}
+
+/// Per-cell tables of a strip move: `cost[a * n + b]`, the cell's error for chain variables a, b
+/// with its leaf edge at its best, plus the cost the leaf adds to the neighbour beyond it; and
+/// that best leaf colour in `leaf[a * n + b]`.
+struct StripTables {
+    cost: Vec<f32>,
+    leaf: Vec<u8>,
+}
+
+impl StripTables {
+    fn new(cells: usize, n: usize) -> Self {
+        StripTables { cost: Vec::with_capacity(cells * n * n), leaf: Vec::with_capacity(cells * n * n) }
+    }
+
+    /// Appends one cell: `own(a, b, s)` is the cell's error, `beyond[s]` the neighbour's.
+    fn push(&mut self, n: usize, beyond: &[f32; 8], own: impl Fn(u8, u8, u8) -> f32) {
+        for a in 0..n as u8 {
+            for b in 0..n as u8 {
+                let (mut best, mut arg) = (f32::INFINITY, 0);
+                for s in 0..n as u8 {
+                    let e = own(a, b, s) + beyond[s as usize];
+                    if e < best {
+                        (best, arg) = (e, s);
+                    }
+                }
+                self.cost.push(best);
+                self.leaf.push(arg);
+            }
+        }
+    }
+}
+
+/// The objective's lookups: target of cell (c, r) and density of an edge tuple.
+struct Costs<'a> {
+    dens: &'a [f32],
+    n: usize,
+    map: &'a DensityMap,
+}
+
+impl Costs<'_> {
+    #[inline]
+    fn cell(&self, c: usize, r: usize, no: u8, e: u8, so: u8, w: u8) -> f32 {
+        let n = self.n;
+        let i = ((no as usize * n + e as usize) * n + so as usize) * n + w as usize;
+        (self.map.density[r * self.map.cols + c] - self.dens[i]).abs()
+    }
+}
+
+/// Row strip move for row `r`: the vertical edges of the row (a chain) together with the south
+/// edges of its cells (each a leaf hanging off one chain cell, also seen by the cell below),
+/// minimised exactly given every other edge. Returns (new vertical edges, new south edges).
+fn row_strip(k: &Costs, g: &EdgeGrid, r: usize, back: &mut Vec<u8>) -> (Vec<u8>, Vec<u8>) {
+    let (cols, rows, n) = (g.cols, g.rows, k.n);
+    let mut t = StripTables::new(cols, n);
+    for c in 0..cols {
+        let mut below = [0f32; 8];
+        if r + 1 < rows {
+            let vb = (r + 1) * (cols + 1) + c;
+            let (e, so, w) = (g.v[vb + 1], g.h[(r + 2) * cols + c], g.v[vb]);
+            (0..n).for_each(|s| below[s] = k.cell(c, r + 1, s as u8, e, so, w));
+        }
+        let no = g.h[r * cols + c];
+        t.push(n, &below, |a, b, s| k.cell(c, r, no, b, s, a));
+    }
+    let mut v = vec![0u8; cols + 1];
+    solve_chains(cols, 1, n, &t.cost, back, &mut v);
+    let south = (0..cols).map(|c| t.leaf[c * n * n + v[c] as usize * n + v[c + 1] as usize]).collect();
+    (v, south)
+}
+
+/// Column strip move for the columns `c0 + 2 * lane` (lane < lanes): the horizontal edges of each
+/// column (a chain) with the east edges of its cells (leaves, also seen by the cell to the right).
+/// Returns the new horizontal edges `[(rows + 1) x lanes]` and east edges `[rows x lanes]`.
+fn column_strips(k: &Costs, g: &EdgeGrid, c0: usize, lanes: usize, back: &mut Vec<u8>) -> (Vec<u8>, Vec<u8>) {
+    let (cols, rows, n) = (g.cols, g.rows, k.n);
+    let mut t = StripTables::new(rows * lanes, n);
+    for r in 0..rows {
+        for lane in 0..lanes {
+            let c = c0 + 2 * lane;
+            let vr = r * (cols + 1) + c;
+            let mut right = [0f32; 8];
+            if c + 1 < cols {
+                let (no, e, so) = (g.h[r * cols + c + 1], g.v[vr + 2], g.h[(r + 1) * cols + c + 1]);
+                (0..n).for_each(|s| right[s] = k.cell(c + 1, r, no, e, so, s as u8));
+            }
+            let w = g.v[vr];
+            t.push(n, &right, |a, b, e| k.cell(c, r, a, e, b, w));
+        }
+    }
+    let mut h = vec![0u8; (rows + 1) * lanes];
+    solve_chains(rows, lanes, n, &t.cost, back, &mut h);
+    let mut east = vec![0u8; rows * lanes];
+    for r in 0..rows {
+        for lane in 0..lanes {
+            let (a, b) = (h[r * lanes + lane] as usize, h[(r + 1) * lanes + lane] as usize);
+            east[r * lanes + lane] = t.leaf[(r * lanes + lane) * n * n + a * n + b];
+        }
+    }
+    (h, east)
+}
+
+/// One sweep: row strips on even rows, then odd rows (strips two apart share no cost term, so
+/// each phase runs in parallel), then column strips likewise. Never increases the total error.
+fn sweep(k: &Costs, g: &mut EdgeGrid) {
+    let (cols, rows) = (g.cols, g.rows);
+    for parity in 0..2 {
+        let strips: Vec<(usize, (Vec<u8>, Vec<u8>))> = (parity..rows)
+            .step_by(2)
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .map_init(Vec::new, |back, r| (r, row_strip(k, g, r, back)))
+            .collect();
+        for (r, (v, south)) in strips {
+            g.v[r * (cols + 1)..][..cols + 1].copy_from_slice(&v);
+            g.h[(r + 1) * cols..][..cols].copy_from_slice(&south);
+        }
+    }
+    for parity in 0..2 {
+        let span = 2 * COLUMN_BLOCK;
+        let blocks: Vec<(usize, usize, (Vec<u8>, Vec<u8>))> = (0..cols.div_ceil(span))
+            .filter_map(|b| {
+                let c0 = b * span + parity;
+                (c0 < cols).then(|| (c0, (cols - c0).div_ceil(2).min(COLUMN_BLOCK)))
+            })
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .map_init(Vec::new, |back, (c0, lanes)| (c0, lanes, column_strips(k, g, c0, lanes, back)))
+            .collect();
+        for (c0, lanes, (h, east)) in blocks {
+            for lane in 0..lanes {
+                let c = c0 + 2 * lane;
+                for r in 0..=rows {
+                    g.h[r * cols + c] = h[r * lanes + lane];
+                }
+                for r in 0..rows {
+                    g.v[r * (cols + 1) + c + 1] = east[r * lanes + lane];
                 }
             }
         }
-        dp = next;
-    }
-    let mut s = (0..n).fold(0, |best, s| if dp[s] < dp[best] { s } else { best });
-    out[len] = s as u8;
-    for i in (0..len).rev() {
-        s = back[i * n + s] as usize;
-        out[i] = s as u8;
     }
 }
 
-/// One column pass (horizontal edges) and one row pass (vertical edges).
-fn sweep(dens: &[f32], n: usize, map: &DensityMap, g: &mut EdgeGrid, ht: &mut [u8]) {
-    let (cols, rows) = (g.cols, g.rows);
-    let idx = |no: usize, e: usize, s: usize, w: usize| ((no * n + e) * n + s) * n + w;
-    for r in 0..=rows {
-        for c in 0..cols {
-            ht[c * (rows + 1) + r] = g.h[r * cols + c];
-        }
-    }
-    let v = &g.v;
-    ht.par_chunks_mut(rows + 1).enumerate().for_each_init(Vec::new, |back, (c, col)| {
-        let cost = |r: usize, a: usize, b: usize| {
-            let vr = r * (cols + 1) + c;
-            (map.density[r * cols + c] - dens[idx(a, v[vr + 1] as usize, b, v[vr] as usize)]).abs()
-        };
-        solve_chain(rows, n, cost, back, col);
-    });
-    for r in 0..=rows {
-        for c in 0..cols {
-            g.h[r * cols + c] = ht[c * (rows + 1) + r];
-        }
-    }
-    let h = &g.h;
-    g.v.par_chunks_mut(cols + 1).enumerate().for_each_init(Vec::new, |back, (r, row)| {
-        let cost = |c: usize, a: usize, b: usize| {
-            let no = h[r * cols + c] as usize;
-            let so = h[(r + 1) * cols + c] as usize;
-            (map.density[r * cols + c] - dens[idx(no, b, so, a)]).abs()
-        };
-        solve_chain(cols, n, cost, back, row);
-    });
-}
-
-/// Descends from `g` until a sweep no longer lowers the total error.
-fn descend(set: &TileSet, dens: &[f32], map: &DensityMap, g: &mut EdgeGrid, max_sweeps: usize) -> f64 {
-    let mut ht = vec![0u8; (g.rows + 1) * g.cols];
-    let mut err = g.total_error(set, map);
-    for _ in 0..max_sweeps {
-        sweep(dens, set.colors(), map, g, &mut ht);
-        let next = g.total_error(set, map);
-        let improved = next < err - 1e-9 * (1.0 + err);
-        err = next;
-        if !improved {
-            break;
-        }
-    }
-    err
-}
-
-/// Minimises the total cell error starting from `start` (e.g. the scanline tiling).
+/// Minimises the total cell error starting from `start` (e.g. the scanline tiling), sweeping
+/// until a sweep lowers it by less than `min_gain` (relative).
 pub fn optimize(set: &TileSet, map: &DensityMap, start: EdgeGrid, opts: &OptimizeOptions) -> EdgeGrid {
     let n = set.colors();
     let dens: Vec<f32> = (0..n.pow(4)).map(|i| set.tuple_density(i) as f32).collect();
-    let mut best = start;
-    let mut best_err = descend(set, &dens, map, &mut best, opts.max_sweeps);
-    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
-    for _ in 0..opts.perturb_rounds {
-        let mut g = best.clone();
-        for e in g.h.iter_mut().chain(g.v.iter_mut()) {
-            if rng.random_bool(opts.perturb_fraction) {
-                *e = rng.random_range(0..n as u8);
-            }
-        }
-        let err = descend(set, &dens, map, &mut g, opts.max_sweeps);
-        if err < best_err {
-            (best, best_err) = (g, err);
+    let k = Costs { dens: &dens, n, map };
+    let mut g = start;
+    let mut err = g.total_error(set, map);
+    for _ in 0..opts.max_sweeps {
+        sweep(&k, &mut g);
+        let next = g.total_error(set, map);
+        let gain = err - next;
+        err = next;
+        if gain <= opts.min_gain * next {
+            break;
         }
     }
-    best
+    g
 }
