@@ -71,10 +71,10 @@ pub fn verify(input: &Board, output: &Board) -> Result<(), String> {
                         }
                     }
                     None => {
-                        if let Some(&c) = boundary.get(&(x, y, side)) {
-                            if c != tile[side] {
-                                return Err(format!("cell ({x}, {y}) side {side}: boundary {c}, tile {}", tile[side]));
-                            }
+                        if let Some(&c) = boundary.get(&(x, y, side))
+                            && c != tile[side]
+                        {
+                            return Err(format!("cell ({x}, {y}) side {side}: boundary {c}, tile {}", tile[side]));
                         }
                     }
                 }
@@ -100,11 +100,12 @@ pub fn components(b: &Board) -> Vec<Vec<(usize, usize)>> {
                 let (cx, cy) = comp[head];
                 head += 1;
                 for side in 0..4 {
-                    if let Some((nx, ny)) = neighbour(b, cx, cy, side) {
-                        if b.cell(nx, ny) == Cell::Free && !seen[ny * b.cols() + nx] {
-                            seen[ny * b.cols() + nx] = true;
-                            comp.push((nx, ny));
-                        }
+                    if let Some((nx, ny)) = neighbour(b, cx, cy, side)
+                        && b.cell(nx, ny) == Cell::Free
+                        && !seen[ny * b.cols() + nx]
+                    {
+                        seen[ny * b.cols() + nx] = true;
+                        comp.push((nx, ny));
                     }
                 }
             }
