@@ -5,5 +5,5 @@ mod render;
 mod staged;
 
 pub use maps::{write_error_map, write_placement_map};
-pub use render::{CellTiles, render_cells, write_halftone};
+pub use render::{CellTiles, CpuHalftone, line_bytes, render_cells, write_halftone, write_halftone_with};
 pub use staged::Staged;

@@ -46,24 +46,64 @@ pub fn render_cells(plan: &Plan) -> Result<CellTiles, String> {
     Ok(CellTiles { cols, rows, geometries, cells })
 }
 
-/// Rasters of every geometry in its four rotations at `px` pixels per cell.
-fn rotated_rasters(geometries: &[TileGeometry], px: usize) -> Vec<[Raster; 4]> {
-    geometries
-        .iter()
-        .map(|g| {
-            let r = rasterize(&g.outline(), px);
-            [r.clone(), r.rotated(1), r.rotated(2), r.rotated(3)]
-        })
-        .collect()
+/// Bytes of one packed 1-bit line of the halftone (black = 0, white = 1, most significant bit
+/// first, as PNG stores it).
+pub fn line_bytes(tiles: &CellTiles, px: usize) -> usize {
+    (tiles.cols * px).div_ceil(8)
 }
 
-/// Writes the halftone of `tiles` at `px` pixels per cell as a 1-bit grayscale PNG.
-pub fn write_halftone(tiles: &CellTiles, px: usize, dest: &Path, staged: &mut Staged) -> Result<(), Error> {
+/// The CPU renderer: every geometry rasterised once in its four rotations, then blitted per cell.
+pub struct CpuHalftone {
+    px: usize,
+    rasters: Vec<[Raster; 4]>,
+}
+
+impl CpuHalftone {
+    pub fn new(tiles: &CellTiles, px: usize) -> Self {
+        let rasters = tiles
+            .geometries
+            .iter()
+            .map(|g| {
+                let r = rasterize(&g.outline(), px);
+                [r.clone(), r.rotated(1), r.rotated(2), r.rotated(3)]
+            })
+            .collect();
+        CpuHalftone { px, rasters }
+    }
+
+    /// Writes the `px` packed lines of cell row `r` into `out` (`px * line_bytes` bytes).
+    pub fn strip(&self, tiles: &CellTiles, r: usize, out: &mut [u8]) {
+        let px = self.px;
+        let stride = line_bytes(tiles, px);
+        out.iter_mut().for_each(|b| *b = 0xff);
+        let row_cells = &tiles.cells[r * tiles.cols..(r + 1) * tiles.cols];
+        for (c, &(t, rot)) in row_cells.iter().enumerate() {
+            let raster = &self.rasters[t as usize][rot as usize].black;
+            for y in 0..px {
+                let line = &mut out[y * stride..][..stride];
+                for (x, _) in raster[y * px..(y + 1) * px].iter().enumerate().filter(|(_, b)| **b) {
+                    let at = c * px + x;
+                    line[at / 8] &= !(0x80 >> (at % 8));
+                }
+            }
+        }
+    }
+}
+
+/// Writes the halftone of `tiles` at `px` pixels per cell as a 1-bit grayscale PNG, asking
+/// `strip(r, out)` for the packed lines of each cell row in turn, so that memory stays bounded by
+/// one strip.
+pub fn write_halftone_with(
+    tiles: &CellTiles,
+    px: usize,
+    dest: &Path,
+    staged: &mut Staged,
+    mut strip: impl FnMut(usize, &mut [u8]) -> Result<(), Error>,
+) -> Result<(), Error> {
     let (w, h) = (tiles.cols * px, tiles.rows * px);
     if w > u32::MAX as usize || h > u32::MAX as usize {
         return Err(Error::Param(format!("halftone of {w} x {h} pixels is too large; lower --px")));
     }
-    let rasters = rotated_rasters(&tiles.geometries, px);
     let out = staged.create(dest)?;
     let mut enc = png::Encoder::new(out, w as u32, h as u32);
     enc.set_color(png::ColorType::Grayscale);
@@ -71,21 +111,20 @@ pub fn write_halftone(tiles: &CellTiles, px: usize, dest: &Path, staged: &mut St
     let err = |e: png::EncodingError| Error::Output { path: dest.to_path_buf(), why: e.to_string() };
     let mut writer = enc.write_header().map_err(err)?;
     let mut stream = writer.stream_writer().map_err(err)?;
-    let mut line = vec![0u8; w.div_ceil(8)];
+    let mut lines = vec![0u8; px * line_bytes(tiles, px)];
     for r in 0..tiles.rows {
-        let row_cells = &tiles.cells[r * tiles.cols..(r + 1) * tiles.cols];
-        for y in 0..px {
-            line.iter_mut().for_each(|b| *b = 0xff);
-            for (c, &(t, rot)) in row_cells.iter().enumerate() {
-                let src = &rasters[t as usize][rot as usize].black[y * px..(y + 1) * px];
-                for (x, _) in src.iter().enumerate().filter(|(_, b)| **b) {
-                    let at = c * px + x;
-                    line[at / 8] &= !(0x80 >> (at % 8));
-                }
-            }
-            stream.write_all(&line).map_err(io_error(dest))?;
-        }
+        strip(r, &mut lines)?;
+        stream.write_all(&lines).map_err(io_error(dest))?;
     }
     stream.finish().map_err(err)?;
     Ok(())
+}
+
+/// [`write_halftone_with`] the CPU renderer.
+pub fn write_halftone(tiles: &CellTiles, px: usize, dest: &Path, staged: &mut Staged) -> Result<(), Error> {
+    let cpu = CpuHalftone::new(tiles, px);
+    write_halftone_with(tiles, px, dest, staged, |r, out| {
+        cpu.strip(tiles, r, out);
+        Ok(())
+    })
 }

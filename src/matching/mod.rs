@@ -1,4 +1,10 @@
-//! Optimal matching (Kuhn-Munkres, sections 4.2 and 4.3.3) and the density error of a cell.
+//! Optimal matching (Kuhn-Munkres, sections 4.2 and 4.3.3), the matching error (Eq. 1-4) and the
+//! ranking of candidate tiles against superpixels.
+
+pub mod error;
+mod scorer;
+
+pub use scorer::{Candidates, CpuScorer, NONE, QuantisedMap, Ranking, ScoreParams, Scorer, insert_ranked};
 
 use pathfinding::kuhn_munkres::kuhn_munkres_min;
 use pathfinding::matrix::Matrix;
