@@ -23,7 +23,7 @@ use super::sequential::tile_towards_roots;
 use super::tiles::BrickTiles;
 use super::tileset::Permissive;
 use super::torus::tile_straight_ring;
-use super::traverse::{Dfs, ON_CYCLE, ROOT, SEEN_BFS, SEEN_DFS, bfs_forest};
+use super::traverse::{ON_CYCLE, ROOT, SEEN_DFS, SEEN_TREE, Work};
 use super::tree::{descend, propagate, tile_cell};
 
 /// The shape of a connected component of the cells to be tiled.
@@ -117,22 +117,19 @@ pub fn check(board: &Board) -> Vec<ComponentReport> {
 
 fn analyse(board: &Board, seed: u64) -> (Grid, Vec<ComponentReport>) {
     let grid = board.grid.clone();
-    let len = grid.len();
+    let work = Work::new(grid.len());
     let mut solver = Solver {
         grid,
         colors: board.colors(),
         tiles: BrickTiles::permissive(board.colors()),
         rng: ChaCha8Rng::seed_from_u64(seed),
-        mark: vec![0; len],
-        order: Vec::new(),
-        cond: Vec::new(),
-        dfs: Dfs::default(),
+        work,
     };
     let mut reports = Vec::new();
     for y in 0..board.rows() {
         for x in 0..board.cols() {
             let i = solver.grid.index(x, y);
-            if solver.grid.kind[i] == FREE && solver.mark[i] & (SEEN_DFS | SEEN_BFS) == 0 {
+            if solver.grid.kind[i] == FREE && solver.work.mark[i] & (SEEN_DFS | SEEN_TREE) == 0 {
                 let (shape, cells, outcome) = solver.component(i);
                 reports.push(ComponentReport { index: reports.len(), first_cell: (x, y), cells, shape, outcome });
             }
@@ -146,21 +143,17 @@ struct Solver {
     colors: usize,
     tiles: Permissive<BrickTiles>,
     rng: ChaCha8Rng,
-    mark: Vec<u8>,
-    /// Cells of the current component in traversal order.
-    order: Vec<u32>,
-    /// Lemma 15 condition on each cell's parent leg (allocated at the first tree).
-    cond: Vec<u16>,
-    dfs: Dfs,
+    work: Work,
 }
 
 impl Solver {
     fn component(&mut self, start: usize) -> (Shape, usize, Outcome) {
-        self.dfs.start(&self.grid, &mut self.mark, &mut self.order, start);
-        let Some((u, back)) = self.dfs.next_back_edges(&self.grid, &mut self.mark, &mut self.order) else {
+        let Work { mark, order, dfs, .. } = &mut self.work;
+        dfs.start(&self.grid, mark, order, start);
+        let Some((u, back)) = dfs.next_back_edges(&self.grid, mark, order) else {
             return self.tree();
         };
-        let cycle = self.dfs.first_cycle(&self.grid, u, back);
+        let cycle = dfs.first_cycle(&self.grid, u, back);
         if has_corner(&cycle_sides(&self.grid, &cycle)) {
             (Shape::Cycle, self.cycle(&cycle), Outcome::Solved)
         } else {
@@ -168,17 +161,10 @@ impl Solver {
         }
     }
 
-    fn conditions(&mut self) -> &mut [u16] {
-        if self.cond.is_empty() {
-            self.cond = vec![0; self.grid.len()];
-        }
-        &mut self.cond
-    }
-
     /// Lemma 15 on a tree component, rooted at the traversal's first cell.
     fn tree(&mut self) -> (Shape, usize, Outcome) {
-        self.conditions();
-        let (grid, mark, order, cond) = (&mut self.grid, &self.mark, &self.order, &mut self.cond);
+        self.work.conditions();
+        let (grid, Work { mark, order, cond, .. }) = (&mut self.grid, &mut self.work);
         let root = order[0] as usize;
         propagate(grid, mark, &order[1..], cond);
         let outcome = match tile_cell(grid, mark, cond, root, self.colors, &mut self.rng) {
@@ -193,14 +179,15 @@ impl Solver {
 
     /// Lemma 9 towards the chordless cycle, then Lemma 12 on it; returns the component's size.
     fn cycle(&mut self, cycle: &[usize]) -> usize {
+        let Work { mark, order, dfs, .. } = &mut self.work;
         for &z in cycle {
-            self.mark[z] = (self.mark[z] & SEEN_DFS) | SEEN_BFS | ON_CYCLE | ROOT;
+            mark[z] = (mark[z] & SEEN_DFS) | SEEN_TREE | ON_CYCLE | ROOT;
         }
-        bfs_forest(&self.grid, &mut self.mark, cycle, &mut self.order);
-        let leaves_first = self.order.iter().rev().map(|&i| i as usize);
-        tile_towards_roots(&mut self.grid, leaves_first, &self.mark, &self.tiles, &mut self.rng);
+        dfs.forest(&self.grid, mark, cycle, order);
+        let leaves_first = order.iter().rev().map(|&i| i as usize);
+        tile_towards_roots(&mut self.grid, leaves_first, mark, &self.tiles, &mut self.rng);
         tile_cycle(&mut self.grid, cycle, &self.tiles, self.colors, &mut self.rng);
-        cycle.len() + self.order.len()
+        cycle.len() + order.len()
     }
 
     /// The first cycle of a torus component runs straight round it: go through the traversal's
@@ -210,7 +197,7 @@ impl Solver {
         let mut count = 0;
         loop {
             for side in (0..4).filter(|s| back >> s & 1 != 0) {
-                let cycle = self.dfs.fundamental_cycle(self.grid.step(u, side));
+                let cycle = self.work.dfs.fundamental_cycle(self.grid.step(u, side));
                 if has_corner(&cycle_sides(&self.grid, &cycle)) {
                     let cycle = chordless_with_corner(&self.grid, cycle);
                     return (Shape::Cycle, self.cycle(&cycle), Outcome::Solved);
@@ -220,26 +207,18 @@ impl Solver {
                     straight = cycle;
                 }
             }
-            match self.dfs.next_back_edges(&self.grid, &mut self.mark, &mut self.order) {
+            let Work { mark, order, dfs, .. } = &mut self.work;
+            match dfs.next_back_edges(&self.grid, mark, order) {
                 Some(next) => (u, back) = next,
                 None => break,
             }
         }
-        let cells = self.order.len();
+        let cells = self.work.order.len();
         if count > 1 {
             let why = format!("{count} cycles all run straight round the torus; only one such cycle is supported");
             return (Shape::StraightCycles, cells, Outcome::Unsupported(why));
         }
-        self.conditions();
-        let outcome = match tile_straight_ring(
-            &mut self.grid,
-            &mut self.mark,
-            &mut self.order,
-            &mut self.cond,
-            &straight,
-            self.colors,
-            &mut self.rng,
-        ) {
+        let outcome = match tile_straight_ring(&mut self.grid, &mut self.work, &straight, self.colors, &mut self.rng) {
             Ok(()) => Outcome::Solved,
             Err(cell) => Outcome::NoTiling {
                 cell: self.grid.coords(cell),

@@ -12,24 +12,24 @@ use rand::Rng;
 use super::condition::{Condition, can_differ, can_equal, pick};
 use super::cycle::cycle_sides;
 use super::grid::Grid;
-use super::traverse::{ON_CYCLE, ROOT, SEEN_BFS, SEEN_DFS, bfs_forest};
+use super::traverse::{ON_CYCLE, ROOT, SEEN_DFS, SEEN_TREE, Work};
 use super::tree::{descend, leg_conditions, propagate, tile_cell};
 
 /// Tiles a component made of the straight cycle `ring` and trees hanging off it, or names the cell
 /// that would have to be the cycle's only flip.
 pub(crate) fn tile_straight_ring<R: Rng>(
     grid: &mut Grid,
-    mark: &mut [u8],
-    order: &mut Vec<u32>,
-    cond: &mut [u16],
+    work: &mut Work,
     ring: &[usize],
     colors: usize,
     rng: &mut R,
 ) -> Result<(), usize> {
+    work.conditions();
+    let Work { mark, order, cond, dfs } = work;
     for &z in ring {
-        mark[z] = (mark[z] & SEEN_DFS) | SEEN_BFS | ON_CYCLE | ROOT;
+        mark[z] = (mark[z] & SEEN_DFS) | SEEN_TREE | ON_CYCLE | ROOT;
     }
-    bfs_forest(grid, mark, ring, order);
+    dfs.forest(grid, mark, ring, order);
     propagate(grid, mark, order, cond);
     let sides = cycle_sides(grid, ring);
     // (may flip, may pass) for each cell, from the conditions on its two legs off the cycle.

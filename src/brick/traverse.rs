@@ -4,7 +4,7 @@
 //! - [`Dfs`]: the depth-first traversal of section 4, step 1, reporting back edges as it enters
 //!   cells. Back edges are looked for when a cell is entered, before any of its children, so the
 //!   first one found closes a cycle without chords (see [`Dfs::first_cycle`]).
-//! - [`bfs_forest`]: a spanning forest grown from given roots (the cycle of Lemma 9's reduction).
+//! - [`Dfs::forest`]: a spanning forest grown from given roots (the cycle of Lemma 9's reduction).
 
 use super::grid::{FREE, Grid, opposite};
 
@@ -12,12 +12,36 @@ use super::grid::{FREE, Grid, opposite};
 pub(crate) const PARENT: u8 = 0b111;
 pub(crate) const ROOT: u8 = 4;
 pub(crate) const SEEN_DFS: u8 = 8;
-pub(crate) const SEEN_BFS: u8 = 16;
+pub(crate) const SEEN_TREE: u8 = 16;
 pub(crate) const ON_CYCLE: u8 = 32;
 
 #[inline]
 pub(crate) fn parent_side(mark: &[u8], i: usize) -> usize {
     (mark[i] & PARENT) as usize
+}
+
+/// The solver's working memory, O(cells): marks, the current component's cells in traversal
+/// order, the Lemma 15 conditions, and the traversal stack.
+#[derive(Default)]
+pub(crate) struct Work {
+    pub(crate) mark: Vec<u8>,
+    pub(crate) order: Vec<u32>,
+    /// Condition on each cell's parent leg (allocated at the first tree).
+    pub(crate) cond: Vec<u16>,
+    pub(crate) dfs: Dfs,
+}
+
+impl Work {
+    pub(crate) fn new(cells: usize) -> Work {
+        Work { mark: vec![0; cells], ..Work::default() }
+    }
+
+    /// The condition array, allocated on first use.
+    pub(crate) fn conditions(&mut self) {
+        if self.cond.is_empty() {
+            self.cond = vec![0; self.mark.len()];
+        }
+    }
 }
 
 /// Iterative depth-first search; the stack is the path from the root to the current cell.
@@ -96,26 +120,33 @@ impl Dfs {
     }
 }
 
-/// Grows a breadth-first spanning forest of the free cells reachable from `roots` (already marked
-/// [`SEEN_BFS`]): every cell reached gets the side towards the cell it was reached from, and is
-/// appended to `order`, so parents come before children.
-pub(crate) fn bfs_forest(grid: &Grid, mark: &mut [u8], roots: &[usize], order: &mut Vec<u32>) {
-    order.clear();
-    let mut explore = |u: usize, order: &mut Vec<u32>| {
-        for side in 0..4 {
-            let v = grid.step(u, side);
-            if grid.kind[v] == FREE && mark[v] & SEEN_BFS == 0 {
-                mark[v] = (mark[v] & SEEN_DFS) | SEEN_BFS | opposite(side) as u8;
-                order.push(v as u32);
+/// Sides in the order a spanning forest tries them: east, south, west, north, so that in open
+/// areas it snakes along the rows and stays in cache.
+const SNAKE: [usize; 4] = [0, 3, 2, 1];
+
+impl Dfs {
+    /// Grows a depth-first spanning forest of the free cells reachable from `roots` (already
+    /// marked [`SEEN_TREE`]): every cell reached gets the side towards the cell it was reached
+    /// from, and is appended to `order`, so parents come before children.
+    pub(crate) fn forest(&mut self, grid: &Grid, mark: &mut [u8], roots: &[usize], order: &mut Vec<u32>) {
+        order.clear();
+        for &root in roots {
+            self.stack.clear();
+            self.stack.push((root as u32, 0));
+            while let Some(top) = self.stack.last_mut() {
+                if top.1 == 4 {
+                    self.stack.pop();
+                    continue;
+                }
+                let (u, side) = (top.0 as usize, SNAKE[top.1 as usize]);
+                top.1 += 1;
+                let v = grid.step(u, side);
+                if grid.kind[v] == FREE && mark[v] & SEEN_TREE == 0 {
+                    mark[v] = (mark[v] & SEEN_DFS) | SEEN_TREE | opposite(side) as u8;
+                    order.push(v as u32);
+                    self.stack.push((v as u32, 0));
+                }
             }
         }
-    };
-    for &root in roots {
-        explore(root, order);
-    }
-    let mut head = 0;
-    while head < order.len() {
-        explore(order[head] as usize, order);
-        head += 1;
     }
 }
