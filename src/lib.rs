@@ -10,6 +10,7 @@
 pub mod brick;
 pub mod density;
 pub mod export;
+pub mod gpu;
 pub mod matching;
 pub mod plan;
 pub mod tile;
