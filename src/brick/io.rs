@@ -24,7 +24,7 @@ pub const FORMAT: &str = "wangfab-brick/1";
 #[derive(Debug, Error)]
 pub enum ReadError {
     #[error("not a board file: {0}")]
-    Json(#[from] serde_json::Error),
+    Json(serde_json::Error),
     #[error("unknown format {0:?}, expected \"{FORMAT}\"")]
     Format(String),
     #[error("\"cells\" has {got} rows, expected rows = {rows}")]
@@ -72,13 +72,13 @@ struct Color(u8);
 
 /// Parses and validates a board file.
 pub fn read_board(text: &str) -> Result<Board, ReadError> {
-    let header: Header = serde_json::from_str(text)?;
+    let header: Header = serde_json::from_str(text).map_err(ReadError::Json)?;
     match header.format {
         Some(format) if format == FORMAT => {}
         Some(format) => return Err(ReadError::Format(format)),
         None => return Err(ReadError::Format(String::new())),
     }
-    let doc: Document = serde_json::from_str(text)?;
+    let doc: Document = serde_json::from_str(text).map_err(ReadError::Json)?;
     if doc.cells.len() != doc.rows {
         return Err(ReadError::RowCount { got: doc.cells.len(), rows: doc.rows });
     }

@@ -66,15 +66,22 @@ pub struct ComponentReport {
     pub outcome: Outcome,
 }
 
-impl fmt::Display for ComponentReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl ComponentReport {
+    fn describe(&self) -> String {
         let (x, y) = self.first_cell;
-        write!(f, "component {} (from cell ({x}, {y}), {} cells): ", self.index, self.cells)?;
-        f.write_str(match self.shape {
+        let plural = if self.cells == 1 { "" } else { "s" };
+        let shape = match self.shape {
             Shape::Cycle => "contains a cycle, always solvable (Theorem 13)",
             Shape::Tree => "a tree, solvable for some boundaries only (Theorem 13)",
             Shape::StraightCycles => "its cycles all run straight round the torus, not always solvable",
-        })?;
+        };
+        format!("component {} (from cell ({x}, {y}), {} cell{plural}): {shape}", self.index, self.cells)
+    }
+}
+
+impl fmt::Display for ComponentReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.describe())?;
         match &self.outcome {
             Outcome::Solved => write!(f, "; tiled"),
             Outcome::NoTiling { cell: (cx, cy), reason } => {
@@ -87,10 +94,26 @@ impl fmt::Display for ComponentReport {
 
 /// A board that was not tiled: the first component that could not be, and how many more.
 #[derive(Clone, Debug, Error)]
-#[error("{component}{}", if *others > 0 { format!(" (and {others} more components)") } else { String::new() })]
 pub struct Unsolved {
     pub component: ComponentReport,
     pub others: usize,
+}
+
+impl fmt::Display for Unsolved {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let component = self.component.describe();
+        match &self.component.outcome {
+            Outcome::NoTiling { cell: (cx, cy), reason } => {
+                write!(f, "no tiling exists: in {component}, at cell ({cx}, {cy}) {reason}")?
+            }
+            Outcome::Unsupported(why) => write!(f, "{component}: not decided: {why}")?,
+            Outcome::Solved => write!(f, "{component}: tiled")?,
+        }
+        match self.others {
+            0 => Ok(()),
+            n => write!(f, " (and {n} more component{} cannot be tiled)", if n == 1 { "" } else { "s" }),
+        }
+    }
 }
 
 impl Unsolved {
