@@ -29,7 +29,7 @@ fn single_scale(c: &mut Criterion) {
     for cells in [100, 512, 2048] {
         let m = map(&set, cells);
         g.throughput(Throughput::Elements((cells * cells) as u64));
-        for (name, s) in [("optimize", Strategy::Optimize), ("scanline", Strategy::Scanline)] {
+        for (name, s) in [("optimize", Strategy::Optimize), ("scanline", Strategy::Paper)] {
             g.bench_with_input(BenchmarkId::new(name, format!("{cells}x{cells}")), &m, |b, m| {
                 b.iter(|| tile_single_scale(&set, m, s))
             });

@@ -39,7 +39,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     #[test]
     fn every_plan_validates(map in random_map(), greedy in any::<bool>()) {
-        let strategy = if greedy { Tiler::Scanline } else { Tiler::Optimize };
+        let strategy = if greedy { Tiler::Paper } else { Tiler::Optimize };
         let plan = plan_for(&map, strategy);
         prop_assert_eq!(validate(&plan), Ok(()));
         prop_assert_eq!(plan.placements.len(), map.cols * map.rows);
@@ -47,7 +47,7 @@ proptest! {
 
     #[test]
     fn optimize_is_never_worse_than_scanline(map in random_map()) {
-        let greedy = plan_for(&map, Tiler::Scanline).stats.mean_error;
+        let greedy = plan_for(&map, Tiler::Paper).stats.mean_error;
         let opt = plan_for(&map, Tiler::Optimize).stats.mean_error;
         prop_assert!(opt <= greedy + 1e-12, "{} > {}", opt, greedy);
     }
@@ -58,7 +58,7 @@ fn optimize_beats_scanline_on_every_image() {
     for cols in [100, 200] {
         for name in IMAGES {
             let map = image_map(&SET, name, cols);
-            let greedy = plan_for(&map, Tiler::Scanline).stats.mean_error;
+            let greedy = plan_for(&map, Tiler::Paper).stats.mean_error;
             let opt = plan_for(&map, Tiler::Optimize).stats.mean_error;
             println!("{name} at {cols} columns: scanline {greedy:.4}, optimize {opt:.4}");
             assert!(opt < greedy, "{name} at {cols}: optimize {opt} not below scanline {greedy}");

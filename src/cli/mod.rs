@@ -1,6 +1,7 @@
 //! Subcommands. Each `run` returns the exit code; an `Err` is printed as one line and exits 2.
 
 mod brick;
+mod multiscale;
 mod outputs;
 mod render;
 mod stages;
@@ -21,7 +22,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Tile an image or density field with elementary Wang tiles and write the plan and renders.
+    /// Tile an image or density field with multi-scale Wang tiles and write the plan and renders.
     Tile(tile::TileArgs),
     /// Build the representative elementary tile set, print it and write it as JSON.
     Tileset(tileset::TilesetArgs),

@@ -5,12 +5,14 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
+use super::multiscale::MultiScaleArgs;
 use super::outputs::{pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use super::tileset::TileSetOpts;
 use wangfab::density::{InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
+use wangfab::matching::CpuScorer;
 use wangfab::plan::validate;
-use wangfab::tiling::{Strategy, single_scale_plan, tile_single_scale};
+use wangfab::tiling::{PsiTarget, search_psi, tile_at};
 
 /// The sample tiled by a bare `wangfab` (Greek coins, Brooklyn Museum, no known copyright).
 const SAMPLE: &[u8] = include_bytes!("../../examples/sample.png");
@@ -24,8 +26,6 @@ pub struct TileArgs {
     pub cols: usize,
     #[arg(long)]
     pub rows: Option<usize>,
-    #[arg(long, value_enum, default_value_t = Strategy::Optimize)]
-    pub strategy: Strategy,
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Halftone pixels per cell [default: 32, fewer for walls over 16384 pixels a side].
@@ -37,6 +37,14 @@ pub struct TileArgs {
     /// What the input's values are.
     #[arg(long, value_enum, default_value_t = InputValues::Auto)]
     pub values: InputValues,
+    /// Pick psi by binary search: the smallest error with at most N pieces.
+    #[arg(long, conflicts_with = "target_error")]
+    pub target_pieces: Option<usize>,
+    /// Pick psi by binary search: the fewest pieces with mean error at most E.
+    #[arg(long)]
+    pub target_error: Option<f64>,
+    #[command(flatten)]
+    pub multiscale: MultiScaleArgs,
     #[command(flatten)]
     pub tileset: TileSetOpts,
 }
@@ -56,15 +64,42 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     if args.cols.saturating_mul(rows) > MAX_CELLS {
         anyhow::bail!("{} x {rows} cells is more than the {MAX_CELLS} this build tiles", args.cols);
     }
+    let opts = args.multiscale.options(&args.tileset, args.cols, rows)?;
     let set = stage(&mut times, "tile set", || args.tileset.load_or_build())?;
     let mapping = Mapping { mode: args.range, range: set.params.density_range };
     let map = density_map(&field, args.cols, rows, mapping);
-    let edges = stage(&mut times, "tiling", || tile_single_scale(&set, &map, args.strategy));
-    let plan = single_scale_plan(&set, &map, mapping, &edges);
+    let scorer = CpuScorer;
+    let target = match (args.target_pieces, args.target_error) {
+        (Some(n), _) => Some(PsiTarget::Pieces(n)),
+        (None, Some(e)) if e.is_finite() && e >= 0.0 => Some(PsiTarget::Error(e)),
+        (None, Some(e)) => anyhow::bail!("--target-error {e} must be a non-negative number"),
+        (None, None) => None,
+    };
+    let tiled = stage(&mut times, "tiling", || match target {
+        Some(t) => search_psi(&set, &map, mapping, &opts, &scorer, t),
+        None => tile_at(&set, &map, mapping, &opts, &scorer, opts.psi),
+    });
+    let plan = tiled.plan;
     validate(&plan).map_err(|e| anyhow::anyhow!("internal error: the plan does not validate: {e}"))?;
     let px = pixels_per_cell(args.px, &plan)?;
     let written = write_outputs(&plan, &args.out, px, true, &mut times)?;
-    println!("wangfab: {} -> {:?} tiling", args.image.display(), args.strategy);
+    println!(
+        "wangfab: {} -> {:?} tiling, sizes {:?}, psi {:.4}",
+        args.image.display(),
+        opts.strategy,
+        opts.sizes,
+        tiled.psi
+    );
+    for l in tiled.levels.iter().filter(|l| l.k > 1) {
+        println!(
+            "  level {}x{}   {} pieces, dynamic: +{} types, +{} pieces",
+            l.k,
+            l.k,
+            l.placed + l.dynamic_placed,
+            l.dynamic_types,
+            l.dynamic_placed
+        );
+    }
     print_summary(&plan, &times, &written);
     Ok(ExitCode::SUCCESS)
 }
@@ -79,7 +114,9 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         image: path,
         cols: 100,
         rows: None,
-        strategy: Strategy::Optimize,
+        target_pieces: None,
+        target_error: None,
+        multiscale: MultiScaleArgs::default(),
         out: Path::new("out").to_path_buf(),
         px: None,
         range: RangeMode::Linear,

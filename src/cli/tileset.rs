@@ -7,14 +7,16 @@ use anyhow::Context;
 
 use super::stages::stage;
 use wangfab::export::Staged;
+use wangfab::matching::error::MAX_K;
 use wangfab::tile::Rule;
+use wangfab::tileset::generate::Generator;
 use wangfab::tileset::{TileSet, TileSetParams};
 
 /// The paper's edge widths for densities 0.1, 0.5 and 0.9 (section 4.2).
 const PAPER_WIDTHS: [f64; 3] = [0.034, 0.26, 0.627];
 
 /// Options that choose the tile set, shared by the subcommands that need one.
-#[derive(clap::Args, Default)]
+#[derive(clap::Args)]
 pub struct TileSetOpts {
     /// Reuse a tile set written by `wangfab tileset` instead of building one.
     #[arg(long, conflicts_with_all = ["colors", "min_feature"])]
@@ -25,6 +27,28 @@ pub struct TileSetOpts {
     /// Thinnest black band / smallest hole, in tile sides [default: 0.03].
     #[arg(long)]
     pub min_feature: Option<f64>,
+    /// Tile sizes: 1 (elementary) and combined k x k sizes (section 4.3).
+    #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
+    pub sizes: Vec<usize>,
+    /// Generator of combined tiles.
+    #[arg(long, value_enum, default_value_t = Generator::Exact)]
+    pub generator: Generator,
+    /// Seed of the randomised stages (the paper's generator, dynamic generation's clustering).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+impl Default for TileSetOpts {
+    fn default() -> Self {
+        TileSetOpts {
+            tileset: None,
+            colors: None,
+            min_feature: None,
+            sizes: vec![1, 2, 4],
+            generator: Generator::Exact,
+            seed: 0,
+        }
+    }
 }
 
 impl TileSetOpts {
@@ -42,14 +66,28 @@ impl TileSetOpts {
         Ok(p)
     }
 
+    /// The sizes, checked: 1 must be among them (level 1 always completes a tiling).
+    pub fn sizes(&self) -> anyhow::Result<Vec<usize>> {
+        let mut sizes = self.sizes.clone();
+        sizes.sort_unstable_by(|a, b| b.cmp(a));
+        sizes.dedup();
+        if sizes.last() != Some(&1) || sizes.iter().any(|&k| k > MAX_K) {
+            anyhow::bail!("--sizes {:?} must include 1 and stay within 1..={MAX_K}", self.sizes);
+        }
+        Ok(sizes)
+    }
+
     pub fn load_or_build(&self) -> anyhow::Result<TileSet> {
-        match &self.tileset {
+        let sizes = self.sizes()?;
+        let mut set = match &self.tileset {
             Some(path) => {
                 let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-                Ok(TileSet::from_json(path, &text)?)
+                TileSet::from_json(path, &text)?
             }
-            None => Ok(TileSet::build(self.params()?)?),
-        }
+            None => TileSet::build(self.params()?)?,
+        };
+        set.add_rcs(&sizes, self.generator, self.seed);
+        Ok(set)
     }
 }
 
@@ -100,7 +138,11 @@ pub fn run(args: TilesetArgs) -> anyhow::Result<ExitCode> {
     }
     let mean: f64 =
         set.elementary.iter().map(|t| (t.density - t.target).abs()).sum::<f64>() / set.elementary.len() as f64;
-    println!("mean |density - target| {mean:.5}; built in {:.0} ms", times[0].1.as_secs_f64() * 1e3);
+    println!("mean |density - target| {mean:.5}");
+    for k in args.opts.sizes()?.into_iter().filter(|&k| k > 1) {
+        print_combined(&set, k);
+    }
+    println!("built in {:.0} ms", times[0].1.as_secs_f64() * 1e3);
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
     }
@@ -109,6 +151,20 @@ pub fn run(args: TilesetArgs) -> anyhow::Result<ExitCode> {
     staged.commit()?;
     println!("wrote {}", args.out.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// One line per k x k tile: id, sides, its patch's mean, Eq. 1 error, and its cell densities.
+fn print_combined(set: &TileSet, k: usize) {
+    let n = set.colors();
+    let tiles: Vec<_> = set.combined_of(k).collect();
+    let mean_err = tiles.iter().map(|t| t.error).sum::<f64>() / tiles.len().max(1) as f64;
+    println!("{k}x{k} tiles: {} (mean Eq. 1 error {mean_err:.4})", tiles.len());
+    for t in tiles {
+        let sides: String = t.sides.iter().map(|&c| colour_name(c, n)).collect();
+        let patch = t.patch.iter().sum::<f64>() / t.patch.len() as f64;
+        let cells: Vec<String> = t.density.iter().map(|d| format!("{d:.2}")).collect();
+        println!("{:>8}  {sides}  patch {patch:.2}  error {:.4}  [{}]", t.id, t.error, cells.join(" "));
+    }
 }
 
 fn density_targets(set: &TileSet) -> Vec<f64> {

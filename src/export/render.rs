@@ -21,27 +21,60 @@ pub struct CellTiles {
     pub cells: Vec<(u32, u8)>,
 }
 
-/// Resolves every cell of a (validated) plan to its elementary tile geometry.
+/// Resolves every cell of a (validated) plan to its elementary tile geometry: an elementary
+/// placement shows its type turned by its rotation; a combined one shows each part, whose
+/// geometry follows from its edges as laid, turned with the whole tile.
 pub fn render_cells(plan: &Plan) -> Result<CellTiles, String> {
     let (cols, rows) = (plan.grid.cols, plan.grid.rows);
-    let mut geometries = Vec::with_capacity(plan.tile_types.len());
+    let width = |id: &str, c: u8| {
+        plan.edge_widths.get(c as usize).copied().ok_or_else(|| format!("tile type {id}: colour {c} has no width"))
+    };
+    let mut geometries = Vec::new();
+    // Per type: the index of its first geometry (its parts follow in row-major order).
+    let mut first = Vec::with_capacity(plan.tile_types.len());
     for t in &plan.tile_types {
-        let shape = t.shape.ok_or_else(|| format!("tile type {} has no shape to render", t.id))?;
-        let width = |c: u8| {
-            plan.edge_widths
-                .get(c as usize)
-                .copied()
-                .ok_or_else(|| format!("tile type {}: colour {c} has no width", t.id))
-        };
-        let e = &t.edges;
-        let widths = [width(e.north[0])?, width(e.east[0])?, width(e.south[0])?, width(e.west[0])?];
-        geometries.push(TileGeometry::new(widths, shape));
+        first.push(geometries.len() as u32);
+        match (&t.parts, t.shape) {
+            (Some(parts), _) => {
+                for p in parts {
+                    let w = [
+                        width(&t.id, p.edges[0])?,
+                        width(&t.id, p.edges[1])?,
+                        width(&t.id, p.edges[2])?,
+                        width(&t.id, p.edges[3])?,
+                    ];
+                    geometries.push(TileGeometry::new(w, p.shape));
+                }
+            }
+            (None, Some(shape)) => {
+                let e = &t.edges;
+                let w = [
+                    width(&t.id, e.north[0])?,
+                    width(&t.id, e.east[0])?,
+                    width(&t.id, e.south[0])?,
+                    width(&t.id, e.west[0])?,
+                ];
+                geometries.push(TileGeometry::new(w, shape));
+            }
+            (None, None) => return Err(format!("tile type {} has neither a shape nor parts to render", t.id)),
+        }
     }
     let index = plan.type_index();
     let mut cells = vec![(u32::MAX, 0u8); cols * rows];
     for p in &plan.placements {
         let t = index[p.type_id.as_str()];
-        cells[p.row * cols + p.col] = (t as u32, p.rotation % 4);
+        let k = plan.tile_types[t].size;
+        let r = p.rotation % 4;
+        for a in 0..k {
+            for b in 0..k {
+                // Canonical cell (a, b) lands, after r clockwise turns, at (b, k-1-a) per turn.
+                let (mut i, mut j) = (a, b);
+                for _ in 0..r {
+                    (i, j) = (j, k - 1 - i);
+                }
+                cells[(p.row + i) * cols + p.col + j] = (first[t] + (a * k + b) as u32, r);
+            }
+        }
     }
     Ok(CellTiles { cols, rows, geometries, cells })
 }

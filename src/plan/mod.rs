@@ -86,6 +86,19 @@ pub struct TileType {
     /// geometry, so a plan can be rendered and cut without its tile set.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shape: Option<Shape>,
+    /// The elementary tiles a combined tile is made of, `size * size`, row-major, canonical
+    /// orientation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parts: Option<Vec<Part>>,
+}
+
+/// One cell of a combined tile: its edge colours as laid (north, east, south, west), the shape of
+/// its elementary tile and that tile's density.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Part {
+    pub edges: [u8; 4],
+    pub shape: Shape,
+    pub density: f64,
 }
 
 impl TileType {

@@ -3,10 +3,57 @@
 
 use std::collections::HashSet;
 
-use super::{FORMAT, Plan, compute_stats};
+use super::{FORMAT, Plan, TileType, compute_stats};
+use crate::tile::{Shape, TileGeometry};
 
 /// Marks a unit edge that lies inside a combined tile (its colour is not on the tile's boundary).
 const INTERIOR: u8 = u8::MAX;
+
+/// The density of an elementary tile from its edges and shape, recomputed from the geometry.
+fn geometry_density(plan: &Plan, edges: [u8; 4], shape: Shape) -> f64 {
+    TileGeometry::new(edges.map(|c| plan.edge_widths[c as usize]), shape).density()
+}
+
+/// An elementary type's density is its geometry's; a combined type is made of `size * size`
+/// elementary parts whose internal edges match, whose outer edges are the type's, and whose
+/// densities are the type's cell densities and their geometries'.
+fn check_geometry(plan: &Plan, ty: &TileType) -> Result<(), String> {
+    let k = ty.size;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9;
+    if let Some(shape) = ty.shape {
+        let e = &ty.edges;
+        if k != 1
+            || !close(ty.density[0], geometry_density(plan, [e.north[0], e.east[0], e.south[0], e.west[0]], shape))
+        {
+            return Err(format!("tile type {}: density is not its geometry's", ty.id));
+        }
+    }
+    let Some(parts) = &ty.parts else { return Ok(()) };
+    if parts.len() != k * k {
+        return Err(format!("tile type {}: {} parts for size {k}", ty.id, parts.len()));
+    }
+    let e = &ty.edges;
+    for i in 0..k {
+        for j in 0..k {
+            let p = &parts[i * k + j];
+            let want = [
+                if i == 0 { Some(e.north[j]) } else { Some(parts[(i - 1) * k + j].edges[2]) },
+                if j + 1 == k { Some(e.east[i]) } else { None },
+                if i + 1 == k { Some(e.south[j]) } else { None },
+                if j == 0 { Some(e.west[i]) } else { Some(parts[i * k + j - 1].edges[1]) },
+            ];
+            if (0..4).any(|d| want[d].is_some_and(|w| w != p.edges[d]))
+                || p.edges.iter().any(|&c| c as usize >= plan.colors)
+            {
+                return Err(format!("tile type {}: part ({j}, {i}) does not match its neighbours", ty.id));
+            }
+            if !close(p.density, ty.density[i * k + j]) || !close(p.density, geometry_density(plan, p.edges, p.shape)) {
+                return Err(format!("tile type {}: part ({j}, {i}) density is not its geometry's", ty.id));
+            }
+        }
+    }
+    Ok(())
+}
 
 /// Checks `plan`; the error says what is wrong and where.
 pub fn validate(plan: &Plan) -> Result<(), String> {
@@ -45,6 +92,7 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
         if ty.density.len() != k * k || ty.density.iter().any(|d| !(0.0..=1.0).contains(d)) {
             return Err(format!("tile type {}: density must be {} values in [0, 1]", ty.id, k * k));
         }
+        check_geometry(plan, ty)?;
     }
     let index = plan.type_index();
     // Per cell: covering placement and its four unit-edge colours (INTERIOR inside combined tiles).

@@ -1,6 +1,8 @@
 //! Tile sets: the edge palette, boundary classes and the representative elementary set (RES).
 
 mod classes;
+mod combined;
+pub mod generate;
 mod res;
 mod widths;
 
@@ -9,6 +11,9 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use classes::{BoundaryClasses, class_count, rotate, rotate_cw};
+pub use combined::{
+    CombinedTile, Origin, REPLICATION, build_rcs, match_patches, replicated_slots, representative_patches,
+};
 pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape};
 pub use widths::{reference_density, width_for_density};
 
@@ -56,6 +61,8 @@ pub struct TileSet {
     pub classes: BoundaryClasses,
     /// Indexed by class.
     pub elementary: Vec<ElementaryTile>,
+    /// Combined tiles of every size built so far (the k-RCS, section 4.3).
+    pub combined: Vec<CombinedTile>,
     /// Density of the tile placed for each edge tuple index (see [`BoundaryClasses::index`]).
     tuple_density: Vec<f64>,
 }
@@ -67,6 +74,8 @@ struct TileSetFile {
     params: TileSetParams,
     edge_widths: Vec<f64>,
     elementary: Vec<ElementaryTile>,
+    #[serde(default)]
+    combined: Vec<CombinedTile>,
 }
 
 const FORMAT: &str = "wangfab-tileset/1";
@@ -103,7 +112,7 @@ impl TileSet {
     ) -> TileSet {
         let tuple_density =
             (0..params.colors.pow(4)).map(|i| elementary[classes.classify_index(i).0].density).collect();
-        TileSet { params, edge_widths, classes, elementary, tuple_density }
+        TileSet { params, edge_widths, classes, elementary, combined: Vec::new(), tuple_density }
     }
 
     /// Density of the elementary tile with edge tuple index `i` (any rotation).
@@ -122,6 +131,7 @@ impl TileSet {
             params: self.params.clone(),
             edge_widths: self.edge_widths.clone(),
             elementary: self.elementary.clone(),
+            combined: self.combined.clone(),
         };
         serde_json::to_string_pretty(&file).expect("tile sets serialise")
     }
@@ -150,7 +160,27 @@ impl TileSet {
             t.geometry.check(p.min_feature).map_err(|e| bad(format!("tile {}: {e}", t.id)))?;
             t.density = t.geometry.density();
         }
-        Ok(Self::assemble(file.params, file.edge_widths, classes, file.elementary))
+        let mut set = Self::assemble(file.params, file.edge_widths, classes, file.elementary);
+        for t in &file.combined {
+            t.check(&set).map_err(bad)?;
+        }
+        set.combined = file.combined;
+        Ok(set)
+    }
+
+    /// Adds the k-RCS for every size in `sizes` above 1 (section 4.3).
+    pub fn add_rcs(&mut self, sizes: &[usize], generator: generate::Generator, seed: u64) {
+        for &k in sizes.iter().filter(|&&k| k > 1) {
+            if !self.combined.iter().any(|t| t.k == k && t.origin == Origin::Rcs) {
+                let tiles = build_rcs(self, k, generator, seed);
+                self.combined.extend(tiles);
+            }
+        }
+    }
+
+    /// The combined tiles of side `k`.
+    pub fn combined_of(&self, k: usize) -> impl Iterator<Item = &CombinedTile> {
+        self.combined.iter().filter(move |t| t.k == k)
     }
 
     /// The geometry of class `class`.

@@ -98,26 +98,91 @@ impl StripTables {
     }
 }
 
-/// The objective's lookups: target of cell (c, r) and density of an edge tuple.
-struct Costs<'a> {
-    dens: &'a [f32],
-    n: usize,
-    map: &'a DensityMap,
+/// The error of a cell for each of its edge tuples (tuple index as in
+/// [`crate::tileset::BoundaryClasses::index`]); the tilers' objective is its sum over active cells.
+pub trait CellCost: Sync {
+    fn cost(&self, c: usize, r: usize, tuple: usize) -> f32;
 }
 
-impl Costs<'_> {
+/// |target - density of the elementary tile the edges select|.
+pub struct DensityCost<'a> {
+    pub map: &'a DensityMap,
+    /// Density per tuple index.
+    pub dens: Vec<f32>,
+}
+
+impl<'a> DensityCost<'a> {
+    pub fn new(set: &TileSet, map: &'a DensityMap) -> Self {
+        DensityCost { map, dens: (0..set.colors().pow(4)).map(|i| set.tuple_density(i) as f32).collect() }
+    }
+}
+
+impl CellCost for DensityCost<'_> {
+    #[inline]
+    fn cost(&self, c: usize, r: usize, tuple: usize) -> f32 {
+        (self.map.density[r * self.map.cols + c] - self.dens[tuple]).abs()
+    }
+}
+
+/// Marks an edge of [`Constraints::fixed`] that the optimiser may choose.
+pub const FREE: u8 = u8::MAX;
+
+/// Restrictions of a partial tiling: cells already covered by larger tiles are inactive (they
+/// cost nothing) and the unit edges on those tiles' boundaries are fixed.
+pub struct Constraints {
+    /// Per cell, row-major.
+    pub active: Vec<bool>,
+    /// Fixed edge colours, [`FREE`] where the optimiser chooses.
+    pub fixed: EdgeGrid,
+}
+
+/// The objective's lookups with its constraints: an edge tuple that contradicts a fixed edge
+/// costs infinity, an inactive cell nothing.
+struct Costs<'a, C: CellCost> {
+    cost: &'a C,
+    n: usize,
+    constraints: Option<&'a Constraints>,
+}
+
+impl<C: CellCost> Costs<'_, C> {
     #[inline]
     fn cell(&self, c: usize, r: usize, no: u8, e: u8, so: u8, w: u8) -> f32 {
+        if let Some(k) = self.constraints {
+            let [fno, fe, fso, fw] = k.fixed.tuple(c, r);
+            let clash = |f: u8, x: u8| f != FREE && f != x;
+            if clash(fno, no) || clash(fe, e) || clash(fso, so) || clash(fw, w) {
+                return f32::INFINITY;
+            }
+            if !k.active[r * k.fixed.cols + c] {
+                return 0.0;
+            }
+        }
         let n = self.n;
-        let i = ((no as usize * n + e as usize) * n + so as usize) * n + w as usize;
-        (self.map.density[r * self.map.cols + c] - self.dens[i]).abs()
+        self.cost.cost(c, r, ((no as usize * n + e as usize) * n + so as usize) * n + w as usize)
+    }
+
+    /// The objective: the sum of the active cells' errors.
+    fn total(&self, g: &EdgeGrid) -> f64 {
+        (0..g.rows)
+            .into_par_iter()
+            .map(|r| {
+                (0..g.cols)
+                    .map(|c| {
+                        let [no, e, so, w] = g.tuple(c, r);
+                        self.cell(c, r, no, e, so, w) as f64
+                    })
+                    .sum::<f64>()
+            })
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum()
     }
 }
 
 /// Row strip move for row `r`: the vertical edges of the row (a chain) together with the south
 /// edges of its cells (each a leaf hanging off one chain cell, also seen by the cell below),
 /// minimised exactly given every other edge. Returns (new vertical edges, new south edges).
-fn row_strip(k: &Costs, g: &EdgeGrid, r: usize, back: &mut Vec<u8>) -> (Vec<u8>, Vec<u8>) {
+fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u8>) -> (Vec<u8>, Vec<u8>) {
     let (cols, rows, n) = (g.cols, g.rows, k.n);
     let mut t = StripTables::new(cols, n);
     for c in 0..cols {
@@ -139,7 +204,13 @@ fn row_strip(k: &Costs, g: &EdgeGrid, r: usize, back: &mut Vec<u8>) -> (Vec<u8>,
 /// Column strip move for the columns `c0 + 2 * lane` (lane < lanes): the horizontal edges of each
 /// column (a chain) with the east edges of its cells (leaves, also seen by the cell to the right).
 /// Returns the new horizontal edges `[(rows + 1) x lanes]` and east edges `[rows x lanes]`.
-fn column_strips(k: &Costs, g: &EdgeGrid, c0: usize, lanes: usize, back: &mut Vec<u8>) -> (Vec<u8>, Vec<u8>) {
+fn column_strips<C: CellCost>(
+    k: &Costs<C>,
+    g: &EdgeGrid,
+    c0: usize,
+    lanes: usize,
+    back: &mut Vec<u8>,
+) -> (Vec<u8>, Vec<u8>) {
     let (cols, rows, n) = (g.cols, g.rows, k.n);
     let mut t = StripTables::new(rows * lanes, n);
     for r in 0..rows {
@@ -169,7 +240,7 @@ fn column_strips(k: &Costs, g: &EdgeGrid, c0: usize, lanes: usize, back: &mut Ve
 
 /// One sweep: row strips on even rows, then odd rows (strips two apart share no cost term, so
 /// each phase runs in parallel), then column strips likewise. Never increases the total error.
-fn sweep(k: &Costs, g: &mut EdgeGrid) {
+fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid) {
     let (cols, rows) = (g.cols, g.rows);
     for parity in 0..2 {
         let strips: Vec<(usize, (Vec<u8>, Vec<u8>))> = (parity..rows)
@@ -208,17 +279,21 @@ fn sweep(k: &Costs, g: &mut EdgeGrid) {
     }
 }
 
-/// Minimises the total cell error starting from `start` (e.g. the scanline tiling), sweeping
-/// until a sweep lowers it by less than `min_gain` (relative).
-pub fn optimize(set: &TileSet, map: &DensityMap, start: EdgeGrid, opts: &OptimizeOptions) -> EdgeGrid {
-    let n = set.colors();
-    let dens: Vec<f32> = (0..n.pow(4)).map(|i| set.tuple_density(i) as f32).collect();
-    let k = Costs { dens: &dens, n, map };
+/// Minimises the total cell error of `cost` over the edge colours, starting from `start` (which
+/// must respect `constraints`), sweeping until a sweep gains less than `min_gain` (relative).
+pub fn optimize_edges<C: CellCost>(
+    cost: &C,
+    colors: usize,
+    constraints: Option<&Constraints>,
+    start: EdgeGrid,
+    opts: &OptimizeOptions,
+) -> EdgeGrid {
+    let k = Costs { cost, n: colors, constraints };
     let mut g = start;
-    let mut err = g.total_error(set, map);
+    let mut err = k.total(&g);
     for _ in 0..opts.max_sweeps {
         sweep(&k, &mut g);
-        let next = g.total_error(set, map);
+        let next = k.total(&g);
         let gain = err - next;
         err = next;
         if gain <= opts.min_gain * next {
@@ -226,4 +301,9 @@ pub fn optimize(set: &TileSet, map: &DensityMap, start: EdgeGrid, opts: &Optimiz
         }
     }
     g
+}
+
+/// The single-scale optimiser: [`optimize_edges`] of the density error, from `start`.
+pub fn optimize(set: &TileSet, map: &DensityMap, start: EdgeGrid, opts: &OptimizeOptions) -> EdgeGrid {
+    optimize_edges(&DensityCost::new(set, map), set.colors(), None, start, opts)
 }

@@ -1,0 +1,91 @@
+//! Options of the hierarchical tiling shared by `tile` and `sweep`.
+
+use std::path::{Path, PathBuf};
+
+use super::tileset::TileSetOpts;
+use wangfab::density::{DensityMap, LoadOptions, density_map, load_field};
+use wangfab::matching::ScoreParams;
+use wangfab::tiling::{MultiScaleOptions, Order, Strategy};
+
+#[derive(clap::Args)]
+pub struct MultiScaleArgs {
+    /// Matching threshold psi: the largest Eq. 1 error a 2x2 or 4x4 tile may have.
+    #[arg(long, default_value_t = 0.08)]
+    pub psi: f64,
+    #[arg(long, value_enum, default_value_t = Strategy::Optimize)]
+    pub strategy: Strategy,
+    /// Visiting order of the large-tile levels (`--strategy paper` always uses raster).
+    #[arg(long, value_enum, default_value_t = Order::BestFirst)]
+    pub order: Order,
+    /// Dynamic tile generation: clusters (new types) per level; 0 turns it off.
+    #[arg(long, default_value_t = 8)]
+    pub dynamic: usize,
+    /// Budget on distinct tile types in the plan (dynamic generation stops before exceeding it).
+    #[arg(long)]
+    pub max_types: Option<usize>,
+    /// Saliency mask (any image, same framing as the input): dark cells get 1x1 tiles only.
+    #[arg(long)]
+    pub keep_fine: Option<PathBuf>,
+    /// Smaller psi on high-gradient (salient) superpixels.
+    #[arg(long)]
+    pub adaptive_psi: bool,
+    /// Mean gradient magnitude below which a superpixel is uniform (weight set 0.2/0.6/0.2).
+    #[arg(long, default_value_t = 0.04)]
+    pub gradient_threshold: f64,
+}
+
+impl Default for MultiScaleArgs {
+    fn default() -> Self {
+        MultiScaleArgs {
+            psi: 0.08,
+            strategy: Strategy::Optimize,
+            order: Order::BestFirst,
+            dynamic: 8,
+            max_types: None,
+            keep_fine: None,
+            adaptive_psi: false,
+            gradient_threshold: 0.04,
+        }
+    }
+}
+
+impl MultiScaleArgs {
+    /// Library options for a `cols x rows` grid.
+    pub fn options(&self, tileset: &TileSetOpts, cols: usize, rows: usize) -> anyhow::Result<MultiScaleOptions> {
+        let unit = |name: &str, v: f64| {
+            if v.is_finite() && (0.0..=1.0).contains(&v) {
+                Ok(v)
+            } else {
+                Err(anyhow::anyhow!("--{name} {v} must be a number in [0, 1]"))
+            }
+        };
+        let keep_fine = match &self.keep_fine {
+            Some(path) => Some(fine_mask(path, cols, rows)?),
+            None => None,
+        };
+        Ok(MultiScaleOptions {
+            sizes: tileset.sizes()?,
+            psi: unit("psi", self.psi)?,
+            strategy: self.strategy,
+            order: self.order,
+            dynamic: self.dynamic,
+            max_types: self.max_types,
+            keep_fine,
+            adaptive_psi: self.adaptive_psi,
+            score: ScoreParams {
+                gradient_threshold: unit("gradient-threshold", self.gradient_threshold)?,
+                ..ScoreParams::default()
+            },
+            generator: tileset.generator,
+            seed: tileset.seed,
+        })
+    }
+}
+
+/// Cells whose area-averaged darkness in the mask exceeds one half.
+fn fine_mask(path: &Path, cols: usize, rows: usize) -> anyhow::Result<Vec<bool>> {
+    let field = load_field(path, LoadOptions::default())?;
+    let mapping = wangfab::density::Mapping { mode: wangfab::density::RangeMode::Clamp, range: (0.0, 1.0) };
+    let map: DensityMap = density_map(&field, cols, rows, mapping);
+    Ok(map.density.iter().map(|&d| d > 0.5).collect())
+}

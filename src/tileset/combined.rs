@@ -1,0 +1,193 @@
+//! Representative combined tile sets (RCS, section 4.3): k x k tiles made of elementary RES tiles
+//! whose internal unit edges all match and whose sides each carry one colour on all k unit edges
+//! (24 boundary classes up to rotation, as for the RES).
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::generate::{Generator, Request, generate, is_consistent};
+use super::{BoundaryClasses, TileSet, rotate_cw};
+use crate::matching::assign;
+use crate::matching::error::{GRADIENT, UNIFORM, Weights};
+
+/// Where a combined tile comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Origin {
+    /// The image-independent RCS.
+    Rcs,
+    /// Generated for one image during tiling (section 5.2).
+    Dynamic,
+}
+
+/// A k x k combined tile in its canonical orientation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CombinedTile {
+    pub id: String,
+    pub k: usize,
+    /// Side colours (north, east, south, west): every unit edge of a side has that colour.
+    pub sides: [u8; 4],
+    /// Edge tuple (north, east, south, west) of every cell as laid, row-major.
+    pub cells: Vec<[u8; 4]>,
+    /// Density of every cell (its elementary tile's), row-major.
+    pub density: Vec<f64>,
+    pub origin: Origin,
+    /// The density patch it was generated for and its Eq. 1 error against it.
+    pub patch: Vec<f64>,
+    pub error: f64,
+}
+
+impl CombinedTile {
+    /// Builds a tile from a generated colouring, taking each cell's density from the RES.
+    pub fn new(
+        set: &TileSet,
+        id: String,
+        k: usize,
+        sides: [u8; 4],
+        cells: Vec<[u8; 4]>,
+        origin: Origin,
+        patch: Vec<f64>,
+        error: f64,
+    ) -> Self {
+        let density = cells.iter().map(|&t| set.tuple_density(set.classes.index(t))).collect();
+        CombinedTile { id, k, sides, cells, density, origin, patch, error }
+    }
+
+    /// Cell tuples after one clockwise quarter turn: cell (i, j) of the result is cell
+    /// (k-1-j, i) of the original, its tuple turned too.
+    pub fn rotated_cells(&self, r: u8) -> Vec<[u8; 4]> {
+        let k = self.k;
+        let mut cells = self.cells.clone();
+        for _ in 0..r % 4 {
+            let prev = cells.clone();
+            for i in 0..k {
+                for j in 0..k {
+                    cells[i * k + j] = rotate_cw(prev[(k - 1 - j) * k + i]);
+                }
+            }
+        }
+        cells
+    }
+
+    /// Checks that the tile is a valid Wang tile made of RES tiles: internal edges match, the
+    /// boundary carries the sides, and each density is its elementary tile's.
+    pub fn check(&self, set: &TileSet) -> Result<(), String> {
+        let k = self.k;
+        if self.cells.len() != k * k || self.density.len() != k * k {
+            return Err(format!("{}: {} cells for a {k} x {k} tile", self.id, self.cells.len()));
+        }
+        if self.cells.iter().flatten().chain(&self.sides).any(|&c| c as usize >= set.colors()) {
+            return Err(format!("{}: edge colour out of range", self.id));
+        }
+        if !is_consistent(&self.cells, k, self.sides) {
+            return Err(format!("{}: internal edges do not match", self.id));
+        }
+        for (c, &t) in self.cells.iter().enumerate() {
+            if (self.density[c] - set.tuple_density(set.classes.index(t))).abs() > 1e-9 {
+                return Err(format!("{}: cell {c} density is not its elementary tile's", self.id));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The representative density patches of section 4.3.2 for side k: 8 uniform densities
+/// 0.15, 0.25, ..., 0.85, and (for k = 4) 8 linear ramps, 4 horizontal and 4 diagonal, with
+/// means 0.35 and 0.65 and spans 0.2 and 0.4 (rotations of a tile cover the other directions).
+pub fn representative_patches(k: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let uniform = (0..8).map(|i| vec![0.15 + 0.1 * i as f64; k * k]).collect();
+    let mut ramps = Vec::new();
+    if k >= 4 {
+        for diagonal in [false, true] {
+            for (mean, span) in [(0.35, 0.2), (0.35, 0.4), (0.65, 0.2), (0.65, 0.4)] {
+                let patch = (0..k * k)
+                    .map(|c| {
+                        let (i, j) = ((c / k) as f64, (c % k) as f64);
+                        let t = if diagonal { (i + j) / (2.0 * (k - 1) as f64) } else { j / (k - 1) as f64 };
+                        mean + span * (t - 0.5)
+                    })
+                    .collect();
+                ramps.push(patch);
+            }
+        }
+    }
+    (uniform, ramps)
+}
+
+/// How often each of the 8 patches is replicated to give 24 slots (section 4.3.3): thick-edged
+/// boundaries are the majority, and thick edges on light tiles streak, so the light patches get
+/// fewer copies.
+pub const REPLICATION: [usize; 8] = [2, 2, 2, 4, 4, 4, 3, 3];
+
+/// One patch index per class slot: the 8 patches replicated in the proportions of
+/// [`REPLICATION`] (exactly those counts for the 24 classes of 3 colours).
+pub fn replicated_slots(classes: usize) -> Vec<usize> {
+    let total: usize = REPLICATION.iter().sum();
+    let mut counts: Vec<usize> = REPLICATION.iter().map(|&r| r * classes / total).collect();
+    // Largest remainders first, lower patch index on ties.
+    let mut order: Vec<usize> = (0..8).collect();
+    order.sort_by_key(|&p| (std::cmp::Reverse(REPLICATION[p] * classes % total), p));
+    let missing = classes - counts.iter().sum::<usize>();
+    order.iter().take(missing).for_each(|&p| counts[p] += 1);
+    counts.iter().enumerate().flat_map(|(p, &n)| std::iter::repeat_n(p, n)).collect()
+}
+
+/// Generates, for every boundary class and every patch, a tile; then assigns patches (replicated
+/// to one slot per class) to classes by the Hungarian algorithm on the Eq. 1 errors. `weights`
+/// is the weight set of each patch. Returns one tile per class that got a slot (every class when
+/// there are at least as many slots as classes); `ids` names the tiles by class index.
+pub fn match_patches(
+    set: &TileSet,
+    k: usize,
+    patches: &[Vec<f64>],
+    slots: &[usize],
+    weights: &[Weights],
+    generator: Generator,
+    seed: u64,
+    origin: Origin,
+    ids: impl Fn(usize) -> String,
+) -> Vec<CombinedTile> {
+    let classes: &BoundaryClasses = &set.classes;
+    let jobs: Vec<(usize, usize)> = (0..classes.len()).flat_map(|c| (0..patches.len()).map(move |p| (c, p))).collect();
+    let generated: Vec<_> = jobs
+        .par_iter()
+        .map(|&(c, p)| {
+            let req = Request { k, sides: classes.rep(c), patch: &patches[p], weights: weights[p] };
+            generate(set, &req, generator, seed)
+        })
+        .collect();
+    let at = |c: usize, p: usize| &generated[c * patches.len() + p];
+    // Rows: classes; columns: slots (padded with zero-cost dummies when there are fewer slots).
+    let n = classes.len().max(slots.len());
+    let costs: Vec<Vec<f64>> = (0..n)
+        .map(|c| {
+            (0..n).map(|s| if c < classes.len() && s < slots.len() { at(c, slots[s]).error } else { 0.0 }).collect()
+        })
+        .collect();
+    let assignment = assign(&costs);
+    (0..classes.len())
+        .filter(|&c| assignment[c] < slots.len())
+        .map(|c| {
+            let p = slots[assignment[c]];
+            let g = at(c, p);
+            CombinedTile::new(set, ids(c), k, classes.rep(c), g.cells.clone(), origin, patches[p].clone(), g.error)
+        })
+        .collect()
+}
+
+/// The k-RCS: 24 tiles for the uniform patches (uniform weight set) and, for k >= 4, 24 for the
+/// gradient patches (gradient weight set).
+pub fn build_rcs(set: &TileSet, k: usize, generator: Generator, seed: u64) -> Vec<CombinedTile> {
+    let (uniform, ramps) = representative_patches(k);
+    let classes = set.classes.len();
+    let slots = replicated_slots(classes);
+    let mut tiles = match_patches(set, k, &uniform, &slots, &[UNIFORM; 8], generator, seed, Origin::Rcs, |c| {
+        format!("rcs{k}-{c:02}")
+    });
+    if !ramps.is_empty() {
+        tiles.extend(match_patches(set, k, &ramps, &slots, &[GRADIENT; 8], generator, seed, Origin::Rcs, |c| {
+            format!("rcs{k}-{:02}", classes + c)
+        }));
+    }
+    tiles
+}

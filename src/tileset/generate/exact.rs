@@ -1,0 +1,135 @@
+//! Exact k x k generation for alpha E_avg + beta E_max, then Eq. 1 refinement.
+//!
+//! With every cell's error bounded by a threshold m, the least total error is a shortest path
+//! over the cells in raster order whose state is the frontier: the k edges between the done and
+//! the open cells plus the west edge of the next cell (n^(k+1) states, n^2 choices per cell). The
+//! least alpha sum / k^2 + beta max is the best over the thresholds m from the smallest feasible
+//! one upwards, stopping as soon as beta m alone, with the unbounded least sum, cannot win.
+
+use super::Problem;
+
+/// Least-sum colouring with every cell error <= `m`, or `None` when no colouring fits.
+fn bounded_dp(p: &Problem, err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
+    let (k, n) = (p.k, p.n);
+    let states = n.pow(k as u32 + 1);
+    let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
+    let digit = |s: usize, d: usize| (s / pow[d]) % n;
+    let [north, east, south, west] = p.sides.map(|c| c as usize);
+    let start = (0..k).map(|d| north * pow[d]).sum::<usize>() + west * pow[k];
+    let mut dp = vec![u64::MAX; states];
+    dp[start] = 0;
+    let mut back_state = vec![u32::MAX; k * k * states];
+    let mut back_choice = vec![0u8; k * k * states];
+    for cell in 0..k * k {
+        let (i, j) = (cell / k, cell % k);
+        let es: Vec<usize> = if j + 1 == k { vec![east] } else { (0..n).collect() };
+        let ss: Vec<usize> = if i + 1 == k { vec![south] } else { (0..n).collect() };
+        let mut next = vec![u64::MAX; states];
+        for (s, &cost) in dp.iter().enumerate().filter(|(_, c)| **c != u64::MAX) {
+            let (hj, w) = (digit(s, j), digit(s, k));
+            for &e in &es {
+                for &so in &ss {
+                    let c = err[cell][((hj * n + e) * n + so) * n + w];
+                    if c > m {
+                        continue;
+                    }
+                    let v_next = if j + 1 == k { west } else { e };
+                    let ns = s - hj * pow[j] + so * pow[j] - w * pow[k] + v_next * pow[k];
+                    if cost + (c as u64) < next[ns] {
+                        next[ns] = cost + c as u64;
+                        back_state[cell * states + ns] = s as u32;
+                        back_choice[cell * states + ns] = (e * n + so) as u8;
+                    }
+                }
+            }
+        }
+        dp = next;
+    }
+    let end = (0..k).map(|d| south * pow[d]).sum::<usize>() + west * pow[k];
+    let total = dp[end];
+    if total == u64::MAX {
+        return None;
+    }
+    let mut cells = vec![[0u8; 4]; k * k];
+    let mut s = end;
+    for cell in (0..k * k).rev() {
+        let (_, j) = (cell / k, cell % k);
+        let prev = back_state[cell * states + s] as usize;
+        let choice = back_choice[cell * states + s] as usize;
+        cells[cell] = [digit(prev, j) as u8, (choice / n) as u8, (choice % n) as u8, digit(prev, k) as u8];
+        s = prev;
+    }
+    Some((total, cells))
+}
+
+/// alpha sum / k^2 + beta max on the integer scale of Eq. 1 (denominator 2 k^2 (k-1)^2).
+fn avg_max(p: &Problem, sum: u64, max: u32) -> u64 {
+    let (cells, inner) = ((p.k * p.k) as u64, ((p.k - 1) * (p.k - 1)) as u64);
+    p.weights.alpha as u64 * sum * 2 * inner + p.weights.beta as u64 * max as u64 * 2 * cells * inner
+}
+
+/// Lowers the full Eq. 1 error by recolouring one internal edge at a time while that helps.
+fn refine(p: &Problem, cells: &mut [[u8; 4]]) {
+    let k = p.k;
+    let mut best = p.error(cells);
+    loop {
+        let mut improved = false;
+        for i in 0..k {
+            for j in 0..k {
+                // The east edge (shared with the cell to the right) and the south edge (below).
+                for (dir, other, opposite) in [(1usize, (i, j + 1), 3usize), (2, (i + 1, j), 0)] {
+                    if other.0 >= k || other.1 >= k {
+                        continue;
+                    }
+                    let current = cells[i * k + j][dir];
+                    for c in (0..p.n as u8).filter(|&c| c != current) {
+                        cells[i * k + j][dir] = c;
+                        cells[other.0 * k + other.1][opposite] = c;
+                        let e = p.error(cells);
+                        if e < best {
+                            best = e;
+                            improved = true;
+                            break;
+                        }
+                        cells[i * k + j][dir] = current;
+                        cells[other.0 * k + other.1][opposite] = current;
+                    }
+                }
+            }
+        }
+        if !improved {
+            return;
+        }
+    }
+}
+
+pub fn generate(p: &Problem) -> Vec<[u8; 4]> {
+    let err: Vec<Vec<u32>> =
+        p.target.iter().map(|&t| p.tuple_q.iter().map(|&d| (t as i32 - d as i32).unsigned_abs()).collect()).collect();
+    let mut thresholds: Vec<u32> = err.iter().flatten().copied().collect();
+    thresholds.sort_unstable();
+    thresholds.dedup();
+    let (free_sum, free_cells) = bounded_dp(p, &err, u32::MAX).expect("every side tuple has a tiling");
+    // The smallest feasible threshold, by bisection (feasibility only grows with m).
+    let (mut lo, mut hi) = (0, thresholds.len() - 1);
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if bounded_dp(p, &err, thresholds[mid]).is_some() { hi = mid } else { lo = mid + 1 }
+    }
+    let max_of = |cells: &[[u8; 4]]| (0..cells.len()).map(|c| err[c][p.index(cells[c])]).max().unwrap_or(0);
+    let mut best = (avg_max(p, free_sum, max_of(&free_cells)), free_cells);
+    for &m in &thresholds[lo..] {
+        if avg_max(p, free_sum, m) >= best.0 {
+            break;
+        }
+        if let Some((sum, cells)) = bounded_dp(p, &err, m) {
+            let score = avg_max(p, sum, max_of(&cells));
+            if score < best.0 {
+                best = (score, cells);
+            }
+        }
+    }
+    let mut cells = best.1;
+    refine(p, &mut cells);
+    cells
+}

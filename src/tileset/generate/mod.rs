@@ -1,0 +1,112 @@
+//! k x k tile generation (section 4.3.4): the internal edge colouring of a combined tile whose
+//! four sides are fixed (all k unit edges of a side carry the side's colour), chosen so that its
+//! cells' elementary densities match a density patch under the matching error (Eq. 1).
+//!
+//! Two generators: [`Generator::Exact`] (default) minimises alpha E_avg + beta E_max exactly by
+//! dynamic programming, then refines the full Eq. 1 (gradient term included) by local search;
+//! [`Generator::Paper`] is the paper's randomised replacement search with 50 restarts.
+
+mod exact;
+mod paper;
+
+use serde::{Deserialize, Serialize};
+
+use crate::matching::error::{Weights, error_scale, gradients, patch_error, quantise};
+use crate::tileset::TileSet;
+
+/// Which k x k generator builds combined tiles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Generator {
+    /// Exact for E_avg and E_max, then local refinement of Eq. 1.
+    Exact,
+    /// The paper's replacement search (density-first fill, rising threshold, 50 restarts).
+    Paper,
+}
+
+/// What to generate: a k x k tile with side colours `sides` (north, east, south, west) for the
+/// density `patch` (k x k, row-major) under weight set `weights`.
+pub struct Request<'a> {
+    pub k: usize,
+    pub sides: [u8; 4],
+    pub patch: &'a [f64],
+    pub weights: Weights,
+}
+
+/// A generated internal colouring: the edge tuple (north, east, south, west) of every cell,
+/// row-major, and its Eq. 1 error against the request's patch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Generated {
+    pub cells: Vec<[u8; 4]>,
+    pub error: f64,
+}
+
+/// Per-request lookups shared by the generators.
+pub(crate) struct Problem {
+    pub k: usize,
+    pub n: usize,
+    pub sides: [u8; 4],
+    pub weights: Weights,
+    pub target: Vec<u16>,
+    pub target_grad: Vec<u32>,
+    /// Quantised density of each edge tuple index.
+    pub tuple_q: Vec<u16>,
+}
+
+impl Problem {
+    fn new(set: &TileSet, req: &Request) -> Self {
+        let target: Vec<u16> = req.patch.iter().map(|&d| quantise(d as f32)).collect();
+        let target_grad = gradients(&target, req.k);
+        let n = set.colors();
+        let tuple_q = (0..n.pow(4)).map(|i| quantise(set.tuple_density(i) as f32)).collect();
+        Problem { k: req.k, n, sides: req.sides, weights: req.weights, target, target_grad, tuple_q }
+    }
+
+    pub fn index(&self, t: [u8; 4]) -> usize {
+        t.iter().fold(0, |acc, &c| acc * self.n + c as usize)
+    }
+
+    /// The integer Eq. 1 error of a complete colouring.
+    pub fn error(&self, cells: &[[u8; 4]]) -> u32 {
+        let tile: Vec<u16> = cells.iter().map(|&t| self.tuple_q[self.index(t)]).collect();
+        patch_error(&self.target, &self.target_grad, &tile, &gradients(&tile, self.k), self.k, self.weights)
+    }
+
+    /// Colour of the side a boundary edge of cell (i, j) lies on, per direction (north, east,
+    /// south, west), or `None` for internal edges.
+    pub fn boundary(&self, i: usize, j: usize) -> [Option<u8>; 4] {
+        let k = self.k;
+        [
+            (i == 0).then_some(self.sides[0]),
+            (j + 1 == k).then_some(self.sides[1]),
+            (i + 1 == k).then_some(self.sides[2]),
+            (j == 0).then_some(self.sides[3]),
+        ]
+    }
+}
+
+/// Generates a k x k tile for `req` with `generator`; `seed` drives the paper's restarts.
+pub fn generate(set: &TileSet, req: &Request, generator: Generator, seed: u64) -> Generated {
+    let p = Problem::new(set, req);
+    let cells = match generator {
+        Generator::Exact => exact::generate(&p),
+        Generator::Paper => paper::generate(&p, seed),
+    };
+    let error = p.error(&cells) as f64 / error_scale(req.k);
+    Generated { cells, error }
+}
+
+/// Whether every internal edge of a colouring matches and its boundary carries the sides.
+pub fn is_consistent(cells: &[[u8; 4]], k: usize, sides: [u8; 4]) -> bool {
+    (0..k).all(|i| {
+        (0..k).all(|j| {
+            let t = cells[i * k + j];
+            (i > 0 || t[0] == sides[0])
+                && (j + 1 < k || t[1] == sides[1])
+                && (i + 1 < k || t[2] == sides[2])
+                && (j > 0 || t[3] == sides[3])
+                && (j + 1 == k || t[1] == cells[i * k + j + 1][3])
+                && (i + 1 == k || t[2] == cells[(i + 1) * k + j][0])
+        })
+    })
+}

@@ -1,0 +1,135 @@
+//! Dynamic multi-scale tile generation (section 5.2): new k x k tiles for the superpixels a level
+//! could not tile with its RCS.
+//!
+//! Each cell gets a directional vector, the sum over its 8 neighbours of the density difference
+//! times the unit direction to the neighbour; a superpixel's vector is the mean over its cells.
+//! The superpixels are clustered by (vector, mean density) with k-means (k-means++ start from a
+//! seeded generator), each cluster's mean patch is its proxy, and the proxies are matched to the
+//! boundary classes by the Hungarian algorithm through the k x k tile generator.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::density::DensityMap;
+use crate::matching::error::{GRADIENT, UNIFORM, gradients, is_uniform, quantise};
+use crate::tileset::generate::Generator;
+use crate::tileset::{CombinedTile, Origin, TileSet, match_patches};
+
+const KMEANS_ITERATIONS: usize = 30;
+
+pub struct DynamicParams {
+    /// Clusters (new tile types) at most.
+    pub groups: usize,
+    pub generator: Generator,
+    pub seed: u64,
+    /// Mean gradient magnitude up to which a proxy counts as uniform (weight set choice).
+    pub gradient_threshold: f64,
+}
+
+/// (mean directional vector x, y, mean density) of the superpixel at (i, j).
+fn feature(map: &DensityMap, k: usize, i: usize, j: usize) -> [f64; 3] {
+    let (mut vx, mut vy, mut mean) = (0.0, 0.0, 0.0);
+    for y in j * k..(j + 1) * k {
+        for x in i * k..(i + 1) * k {
+            let d = map.at(x, y) as f64;
+            mean += d;
+            for (dx, dy) in [(-1i64, -1i64), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+                let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                if nx < 0 || ny < 0 || nx >= map.cols as i64 || ny >= map.rows as i64 {
+                    continue;
+                }
+                let diff = map.at(nx as usize, ny as usize) as f64 - d;
+                let len = ((dx * dx + dy * dy) as f64).sqrt();
+                vx += diff * dx as f64 / len;
+                vy += diff * dy as f64 / len;
+            }
+        }
+    }
+    let n = (k * k) as f64;
+    [vx / n, vy / n, mean / n]
+}
+
+fn dist2(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    (0..3).map(|d| (a[d] - b[d]).powi(2)).sum()
+}
+
+/// k-means with a k-means++ start; returns each point's cluster.
+pub fn kmeans(points: &[[f64; 3]], groups: usize, seed: u64) -> Vec<usize> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut centres = vec![points[rng.random_range(0..points.len())]];
+    while centres.len() < groups {
+        let d: Vec<f64> =
+            points.iter().map(|p| centres.iter().map(|c| dist2(p, c)).fold(f64::INFINITY, f64::min)).collect();
+        let total: f64 = d.iter().sum();
+        if total <= 0.0 {
+            break;
+        }
+        let mut pick = rng.random::<f64>() * total;
+        let idx = d.iter().position(|&w| {
+            pick -= w;
+            pick <= 0.0
+        });
+        centres.push(points[idx.unwrap_or(points.len() - 1)]);
+    }
+    let mut assign = vec![0; points.len()];
+    for _ in 0..KMEANS_ITERATIONS {
+        let next: Vec<usize> = points
+            .iter()
+            .map(|p| {
+                (0..centres.len()).fold(0, |b, c| if dist2(p, &centres[c]) < dist2(p, &centres[b]) { c } else { b })
+            })
+            .collect();
+        let changed = next != assign;
+        assign = next;
+        for (c, centre) in centres.iter_mut().enumerate() {
+            let members: Vec<&[f64; 3]> =
+                points.iter().zip(&assign).filter(|(_, a)| **a == c).map(|(p, _)| p).collect();
+            if !members.is_empty() {
+                *centre = [0, 1, 2].map(|d| members.iter().map(|m| m[d]).sum::<f64>() / members.len() as f64);
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    assign
+}
+
+/// New k x k tiles (origin "dynamic") for the untiled superpixels `left`.
+pub fn generate_dynamic(
+    set: &TileSet,
+    map: &DensityMap,
+    k: usize,
+    left: &[(usize, usize)],
+    p: &DynamicParams,
+) -> Vec<CombinedTile> {
+    let groups = p.groups.min(left.len()).min(set.classes.len());
+    if groups == 0 {
+        return Vec::new();
+    }
+    let points: Vec<[f64; 3]> = left.iter().map(|&(i, j)| feature(map, k, i, j)).collect();
+    let assign = kmeans(&points, groups, p.seed);
+    let mut proxies = vec![vec![0.0; k * k]; groups];
+    let mut counts = vec![0usize; groups];
+    for (&(i, j), &g) in left.iter().zip(&assign) {
+        counts[g] += 1;
+        for c in 0..k * k {
+            proxies[g][c] += map.at(i * k + c % k, j * k + c / k) as f64;
+        }
+    }
+    let (proxies, counts): (Vec<Vec<f64>>, Vec<usize>) =
+        proxies.into_iter().zip(counts).filter(|(_, n)| *n > 0).unzip();
+    let proxies: Vec<Vec<f64>> =
+        proxies.into_iter().zip(&counts).map(|(p, &n)| p.iter().map(|v| v / n as f64).collect()).collect();
+    let weights: Vec<_> = proxies
+        .iter()
+        .map(|patch| {
+            let q: Vec<u16> = patch.iter().map(|&d| quantise(d as f32)).collect();
+            if is_uniform(&gradients(&q, k), k, p.gradient_threshold) { UNIFORM } else { GRADIENT }
+        })
+        .collect();
+    let slots: Vec<usize> = (0..proxies.len()).collect();
+    match_patches(set, k, &proxies, &slots, &weights, p.generator, p.seed, Origin::Dynamic, |c| {
+        format!("dyn{k}-{c:02}")
+    })
+}

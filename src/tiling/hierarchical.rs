@@ -1,0 +1,338 @@
+//! Hierarchical multi-scale tiling (section 5.1) with dynamic tile generation (section 5.2).
+//!
+//! From the largest size down, every aligned k x k superpixel still free takes the candidate
+//! (k x k tile x rotation) with the least matching error (Eq. 1) that fits the edges of the tiles
+//! already placed around it, if that error is at most psi; otherwise it is left to smaller tiles.
+//! After a level's pass, the superpixels it left are clustered and new k x k tiles generated for
+//! the clusters' mean patches (section 5.2), and the level is tiled again. Level 1 always
+//! completes: the RES holds every boundary class, so the free unit edges can take any colours;
+//! the `optimize` strategy chooses them with the global optimiser, `paper` with the scanline greedy.
+
+use serde::{Deserialize, Serialize};
+
+use super::dynamic::{DynamicParams, generate_dynamic};
+use super::optimize::{Constraints, DensityCost, FREE, OptimizeOptions, optimize_edges};
+use super::scanline::scanline_edges;
+use super::{EdgeGrid, combined_type, elementary_placements, elementary_type, finish_plan};
+use crate::density::{DensityMap, Mapping};
+use crate::matching::error::{LEVELS, error_scale, gradients, quantise};
+use crate::matching::{Candidates, QuantisedMap, Ranking, ScoreParams, Scorer};
+use crate::plan::{Placement, Plan};
+use crate::tileset::generate::Generator;
+use crate::tileset::{CombinedTile, TileSet, rotate};
+
+/// The tiling pipeline (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Strategy {
+    /// Large tiles best-error-first (or `--order`), free unit edges by the global optimiser.
+    Optimize,
+    /// The paper's pipeline: large tiles in raster order, elementary tiles by the scanline greedy.
+    #[value(alias = "scanline")]
+    Paper,
+}
+
+/// The order in which a level visits its superpixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Order {
+    /// Superpixels with the smallest best error first (ties in raster order).
+    BestFirst,
+    /// Rows top to bottom, left to right.
+    Raster,
+}
+
+#[derive(Clone, Debug)]
+pub struct MultiScaleOptions {
+    /// Tile sides, largest first, ending with 1.
+    pub sizes: Vec<usize>,
+    /// The matching threshold psi: the largest Eq. 1 error a k x k tile may have (k > 1).
+    pub psi: f64,
+    pub strategy: Strategy,
+    /// The visiting order for `optimize` (`paper` always visits in raster order).
+    pub order: Order,
+    /// Dynamic generation: clusters per level (0 = off).
+    pub dynamic: usize,
+    /// Budget on distinct tile types in the plan; dynamic generation stops before exceeding it.
+    pub max_types: Option<usize>,
+    /// Cells that only elementary tiles may cover (a saliency mask), row-major.
+    pub keep_fine: Option<Vec<bool>>,
+    /// Lower psi on salient (high-gradient) superpixels: psi / (1 + 10 * mean gradient).
+    pub adaptive_psi: bool,
+    pub score: ScoreParams,
+    pub generator: Generator,
+    pub seed: u64,
+}
+
+impl Default for MultiScaleOptions {
+    fn default() -> Self {
+        MultiScaleOptions {
+            sizes: vec![4, 2, 1],
+            psi: 0.08,
+            strategy: Strategy::Optimize,
+            order: Order::BestFirst,
+            dynamic: 8,
+            max_types: None,
+            keep_fine: None,
+            adaptive_psi: false,
+            score: ScoreParams::default(),
+            generator: Generator::Exact,
+            seed: 0,
+        }
+    }
+}
+
+/// What happened at one level.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LevelReport {
+    pub k: usize,
+    /// Pieces placed before dynamic generation.
+    pub placed: usize,
+    /// Dynamic tile types generated at this level.
+    pub dynamic_types: usize,
+    /// Further pieces placed thanks to them.
+    pub dynamic_placed: usize,
+}
+
+/// The state of a partial tiling.
+struct Partial {
+    cols: usize,
+    rows: usize,
+    /// Cell covered by a placed tile.
+    covered: Vec<bool>,
+    /// Unit edges fixed by placed tiles ([`FREE`] elsewhere).
+    fixed: EdgeGrid,
+    /// (index into the used combined tiles, placement).
+    placements: Vec<(usize, Placement)>,
+}
+
+impl Partial {
+    fn new(cols: usize, rows: usize) -> Self {
+        let mut fixed = EdgeGrid::new(cols, rows);
+        fixed.h.fill(FREE);
+        fixed.v.fill(FREE);
+        Partial { cols, rows, covered: vec![false; cols * rows], fixed, placements: Vec::new() }
+    }
+
+    /// The unit-edge slots along each side of the k x k square at (x, y): north, east, south, west.
+    fn side_slots(&self, x: usize, y: usize, k: usize) -> [Vec<(bool, usize)>; 4] {
+        let (cols, vc) = (self.cols, self.cols + 1);
+        [
+            (0..k).map(|j| (true, y * cols + x + j)).collect(),
+            (0..k).map(|i| (false, (y + i) * vc + x + k)).collect(),
+            (0..k).map(|j| (true, (y + k) * cols + x + j)).collect(),
+            (0..k).map(|i| (false, (y + i) * vc + x)).collect(),
+        ]
+    }
+
+    fn edge(&mut self, (horizontal, i): (bool, usize)) -> &mut u8 {
+        if horizontal { &mut self.fixed.h[i] } else { &mut self.fixed.v[i] }
+    }
+
+    /// Whether side colours `sides` fit the fixed edges around the square at (x, y).
+    fn fits(&mut self, x: usize, y: usize, k: usize, sides: [u8; 4]) -> bool {
+        let slots = self.side_slots(x, y, k);
+        (0..4).all(|d| slots[d].iter().all(|&s| matches!(*self.edge(s), e if e == FREE || e == sides[d])))
+    }
+
+    fn place(&mut self, x: usize, y: usize, k: usize, sides: [u8; 4], tile: usize, p: Placement) {
+        let slots = self.side_slots(x, y, k);
+        for d in 0..4 {
+            for &s in &slots[d] {
+                *self.edge(s) = sides[d];
+            }
+        }
+        for i in 0..k {
+            self.covered[(y + i) * self.cols + x..][..k].iter_mut().for_each(|c| *c = true);
+        }
+        self.placements.push((tile, p));
+    }
+}
+
+/// One candidate: a tile of the level and a rotation.
+struct Candidate {
+    tile: usize,
+    rotation: u8,
+    sides: [u8; 4],
+}
+
+fn candidates(tiles: &[CombinedTile], k: usize) -> (Vec<Candidate>, Candidates) {
+    let mut meta = Vec::new();
+    let mut density = Vec::new();
+    for (t, tile) in tiles.iter().enumerate() {
+        for r in 0..4u8 {
+            meta.push(Candidate { tile: t, rotation: r, sides: rotate(tile.sides, r) });
+            let rotated = rotated_density(&tile.density, k, r);
+            density.extend(rotated.iter().map(|&d| quantise(d as f32)));
+        }
+    }
+    (meta, Candidates { k, density })
+}
+
+/// d'[i][j] = d[k-1-j][i] per clockwise quarter turn.
+fn rotated_density(d: &[f64], k: usize, r: u8) -> Vec<f64> {
+    let mut out = d.to_vec();
+    for _ in 0..r {
+        let prev = out.clone();
+        for i in 0..k {
+            for j in 0..k {
+                out[i * k + j] = prev[(k - 1 - j) * k + i];
+            }
+        }
+    }
+    out
+}
+
+/// One level's pass over the superpixels in `visit`; returns those it could not tile.
+#[allow(clippy::too_many_arguments)]
+fn place_level(
+    partial: &mut Partial,
+    tiles: &[CombinedTile],
+    meta: &[Candidate],
+    ranking: &Ranking,
+    used: &mut Vec<CombinedTile>,
+    k: usize,
+    psi_of: &dyn Fn(usize, usize) -> u32,
+    visit: &[(usize, usize)],
+) -> Vec<(usize, usize)> {
+    let mut left = Vec::new();
+    for &(i, j) in visit {
+        let (x, y) = (i * k, j * k);
+        let fit = ranking
+            .of(i, j)
+            .take_while(|&(err, _)| err <= psi_of(i, j))
+            .find(|&(_, c)| partial.fits(x, y, k, meta[c as usize].sides));
+        let Some((_, c)) = fit else {
+            left.push((i, j));
+            continue;
+        };
+        let m = &meta[c as usize];
+        let tile = &tiles[m.tile];
+        let idx = used.iter().position(|u| u.id == tile.id).unwrap_or_else(|| {
+            used.push(tile.clone());
+            used.len() - 1
+        });
+        let p = Placement { type_id: tile.id.clone(), col: x, row: y, rotation: m.rotation };
+        partial.place(x, y, k, m.sides, idx, p);
+    }
+    left
+}
+
+/// Superpixels of side k whose cells are all free and not reserved for fine tiles, in the
+/// visiting order.
+fn free_superpixels(
+    partial: &Partial,
+    k: usize,
+    keep_fine: Option<&[bool]>,
+    order: Order,
+    best: &dyn Fn(usize, usize) -> u32,
+) -> Vec<(usize, usize)> {
+    let cols = partial.cols;
+    let free = |x: usize, y: usize| {
+        (0..k).all(|i| {
+            (0..k).all(|j| {
+                let c = (y + i) * cols + x + j;
+                !partial.covered[c] && !keep_fine.is_some_and(|m| m[c])
+            })
+        })
+    };
+    let mut out: Vec<(usize, usize)> = (0..partial.rows / k)
+        .flat_map(|j| (0..cols / k).map(move |i| (i, j)))
+        .filter(|&(i, j)| free(i * k, j * k))
+        .collect();
+    if order == Order::BestFirst {
+        out.sort_by_key(|&(i, j)| (best(i, j), j, i));
+    }
+    out
+}
+
+/// Tiles `map` with the elementary and combined tiles of `set` (plus dynamic ones), ranking
+/// candidates with `scorer`.
+pub fn tile_multiscale(
+    set: &TileSet,
+    map: &DensityMap,
+    mapping: Mapping,
+    opts: &MultiScaleOptions,
+    scorer: &dyn Scorer,
+) -> (Plan, Vec<LevelReport>) {
+    let qmap = QuantisedMap::new(map);
+    let mut partial = Partial::new(map.cols, map.rows);
+    let mut used: Vec<CombinedTile> = Vec::new();
+    let mut reports = Vec::new();
+    let order = if opts.strategy == Strategy::Paper { Order::Raster } else { opts.order };
+    for &k in opts.sizes.iter().filter(|&&k| k > 1) {
+        let mut tiles: Vec<CombinedTile> = set.combined_of(k).cloned().collect();
+        if tiles.is_empty() {
+            continue;
+        }
+        let scale = error_scale(k);
+        let psi_of = |i: usize, j: usize| -> u32 {
+            let psi = if opts.adaptive_psi {
+                let mut p = Vec::new();
+                qmap.patch(i * k, j * k, k, &mut p);
+                let g: u32 = gradients(&p, k).iter().sum();
+                let mean = g as f64 / (2 * (k - 1) * (k - 1)) as f64 / LEVELS as f64;
+                opts.psi / (1.0 + 10.0 * mean)
+            } else {
+                opts.psi
+            };
+            (psi * scale).floor().min(u32::MAX as f64) as u32
+        };
+        let (meta, cands) = candidates(&tiles, k);
+        let ranking = scorer.rank(&qmap, &cands, &opts.score);
+        let best = |i: usize, j: usize| ranking.of(i, j).next().map_or(u32::MAX, |e| e.0);
+        let visit = free_superpixels(&partial, k, opts.keep_fine.as_deref(), order, &best);
+        let before = partial.placements.len();
+        let left = place_level(&mut partial, &tiles, &meta, &ranking, &mut used, k, &psi_of, &visit);
+        let placed = partial.placements.len() - before;
+        let mut report = LevelReport { k, placed, dynamic_types: 0, dynamic_placed: 0 };
+        let budget = opts.max_types.map(|t| {
+            // Types already used, plus every type the smaller levels could still use.
+            let smaller: usize =
+                opts.sizes.iter().filter(|&&s| s < k && s > 1).map(|&s| set.combined_of(s).count()).sum();
+            t.saturating_sub(distinct(&partial) + smaller + set.elementary.len())
+        });
+        let groups = budget.map_or(opts.dynamic, |b| b.min(opts.dynamic));
+        if groups > 0 && !left.is_empty() {
+            let params = DynamicParams {
+                groups,
+                generator: opts.generator,
+                seed: opts.seed,
+                gradient_threshold: opts.score.gradient_threshold,
+            };
+            let new = generate_dynamic(set, map, k, &left, &params);
+            report.dynamic_types = new.len();
+            tiles.extend(new);
+            let (meta, cands) = candidates(&tiles, k);
+            let ranking = scorer.rank(&qmap, &cands, &opts.score);
+            let before = partial.placements.len();
+            place_level(&mut partial, &tiles, &meta, &ranking, &mut used, k, &psi_of, &left);
+            report.dynamic_placed = partial.placements.len() - before;
+        }
+        reports.push(report);
+    }
+    // Level 1: every free cell, its free edges chosen by the strategy.
+    let constraints =
+        Constraints { active: partial.covered.iter().map(|c| !c).collect(), fixed: partial.fixed.clone() };
+    let cost = DensityCost::new(set, map);
+    let mut edges = scanline_edges(&cost, set.colors(), map.cols, map.rows, Some(&constraints));
+    if opts.strategy == Strategy::Optimize {
+        edges = optimize_edges(&cost, set.colors(), Some(&constraints), edges, &OptimizeOptions::default());
+    }
+    let elementary = elementary_placements(set, &edges, Some(&constraints.active));
+    reports.push(LevelReport { k: 1, placed: elementary.len(), dynamic_types: 0, dynamic_placed: 0 });
+    let mut types: Vec<_> = used.iter().map(|t| combined_type(set, t)).collect();
+    types.sort_by(|a, b| b.size.cmp(&a.size).then(a.id.cmp(&b.id)));
+    types.extend(set.elementary.iter().map(elementary_type));
+    let placements =
+        partial.placements.into_iter().map(|(_, p)| p).chain(elementary.into_iter().map(|(_, p)| p)).collect();
+    (finish_plan(set, map, mapping, types, placements), reports)
+}
+
+/// Distinct tile types placed so far.
+fn distinct(partial: &Partial) -> usize {
+    let mut ids: Vec<usize> = partial.placements.iter().map(|(t, _)| *t).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    ids.len()
+}
