@@ -5,17 +5,20 @@
 //! | kernel | shader | dispatch | CPU reference |
 //! | --- | --- | --- | --- |
 //! | matching error, Eq. 1-4, top-`keep` per superpixel (section 5.1) | `match_error.wgsl` | [`GpuScorer`] | [`CpuScorer`] |
+//! | black coverage per k x k sub-cell of candidate tiles (section 4.1) | `rasterize.wgsl` | [`GpuRasterizer`] | [`CpuCoverage`] |
 //!
 //! Everything runs on one shared [`GpuContext`]. [`DeviceChoice`] is the `--device` option; the
 //! `select_*` functions turn it into an implementation and one line saying which one and why.
 
 mod context;
 mod match_error;
+mod rasterize;
 #[cfg(test)]
 mod shaders;
 
 pub use context::GpuContext;
 pub use match_error::{CHUNK_BYTES, GpuScorer, MAX_KEEP, candidate_words, uniform_limit};
+pub use rasterize::{Coverage, CpuCoverage, GpuRasterizer, MAX_SAMPLES, MAX_SUBCELLS, cell_counts};
 
 use crate::Error;
 use crate::matching::{CpuScorer, Scorer};
@@ -37,12 +40,14 @@ pub enum DeviceChoice {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kernel {
     Matching,
+    Rasterize,
 }
 
 impl Kernel {
     fn label(self) -> &'static str {
         match self {
             Kernel::Matching => "matching",
+            Kernel::Rasterize => "rasterisation",
         }
     }
 
@@ -50,7 +55,8 @@ impl Kernel {
     /// (`benches/gpu.rs`, 2 cores).
     pub fn lavapipe_wins(self) -> bool {
         match self {
-            Kernel::Matching => true,
+            Kernel::Matching => false,
+            Kernel::Rasterize => true,
         }
     }
 }
@@ -90,5 +96,13 @@ pub fn select_scorer(choice: DeviceChoice) -> Result<(Box<dyn Scorer>, String), 
     Ok(match decide(choice, Kernel::Matching)? {
         Place::Gpu(gpu) => (Box::new(GpuScorer::new()?), line(Kernel::Matching, &gpu.describe(), None)),
         Place::Cpu(why) => (Box::new(CpuScorer), line(Kernel::Matching, &CpuScorer.name(), Some(&why))),
+    })
+}
+
+/// The tile rasteriser for `choice` and one line naming the adapter or the CPU path (and why).
+pub fn select_rasterizer(choice: DeviceChoice) -> Result<(Box<dyn Coverage>, String), Error> {
+    Ok(match decide(choice, Kernel::Rasterize)? {
+        Place::Gpu(gpu) => (Box::new(GpuRasterizer::new()?), line(Kernel::Rasterize, &gpu.describe(), None)),
+        Place::Cpu(why) => (Box::new(CpuCoverage), line(Kernel::Rasterize, &CpuCoverage.name(), Some(&why))),
     })
 }

@@ -1,7 +1,10 @@
 //! Every WGSL kernel, for the naga check below (which needs no GPU).
 
 /// (file name, source) of every shader in `shaders/`.
-pub const ALL: &[(&str, &str)] = &[("match_error.wgsl", include_str!("../../shaders/match_error.wgsl"))];
+pub const ALL: &[(&str, &str)] = &[
+    ("match_error.wgsl", include_str!("../../shaders/match_error.wgsl")),
+    ("rasterize.wgsl", include_str!("../../shaders/rasterize.wgsl")),
+];
 
 #[cfg(test)]
 mod tests {

@@ -1,0 +1,160 @@
+//! Dispatch of `shaders/rasterize.wgsl`: the black coverage of a batch of candidate tiles by
+//! supersampling their flattened outlines (section 4.1), per k x k sub-cell, for the searches that
+//! evaluate thousands of candidate geometries. [`CpuCoverage`] is the CPU twin, built on
+//! [`tile::rasterize`](crate::tile::rasterize); the GPU computes the same inside test in `f32`,
+//! so a sample lying within rounding of an edge may differ (a few per tile).
+
+use bytemuck::{Pod, Zeroable};
+use rayon::prelude::*;
+
+use super::context::{GpuContext, words};
+use crate::Error;
+use crate::tile::{Outline, Raster, rasterize};
+
+const SHADER: &str = include_str!("../../shaders/rasterize.wgsl");
+/// Most samples per side (`32 MAX_WORDS` in the shader) and most sub-cells per side.
+pub const MAX_SAMPLES: usize = 1024;
+pub const MAX_SUBCELLS: usize = 8;
+
+/// The shader's `Params`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct RasterParams {
+    n_tiles: u32,
+    size: u32,
+    k: u32,
+    words: u32,
+}
+
+/// Computes, for each outline, its black samples per sub-cell: `samples x samples` point samples
+/// of the unit tile, counted in each of its `k x k` sub-cells (row-major, `k * k` counts per
+/// outline); a sub-cell's density is its count over `(samples / k)^2`.
+pub trait Coverage: Sync {
+    /// One line naming the device.
+    fn name(&self) -> String;
+    fn coverage(&self, outlines: &[Outline], samples: usize, k: usize) -> Result<Vec<u32>, Error>;
+}
+
+fn check(samples: usize, k: usize) -> Result<(), Error> {
+    if !(1..=MAX_SUBCELLS).contains(&k) || samples == 0 || samples > MAX_SAMPLES || samples % k != 0 {
+        return Err(Error::Param(format!(
+            "coverage of {samples} samples in {k} x {k} sub-cells: need k in 1..={MAX_SUBCELLS} dividing samples <= {MAX_SAMPLES}"
+        )));
+    }
+    Ok(())
+}
+
+/// The black samples of each k x k sub-cell of a raster (the counts behind
+/// [`Raster::cell_fractions`]).
+pub fn cell_counts(raster: &Raster, k: usize) -> Vec<u32> {
+    let c = raster.size / k;
+    let mut out = vec![0u32; k * k];
+    for (y, line) in raster.black.chunks_exact(raster.size).enumerate() {
+        for (x, _) in line.iter().enumerate().filter(|(_, b)| **b) {
+            out[(y / c) * k + x / c] += 1;
+        }
+    }
+    out
+}
+
+/// The CPU twin: [`rasterize`] then [`cell_counts`], in parallel over outlines.
+pub struct CpuCoverage;
+
+impl Coverage for CpuCoverage {
+    fn name(&self) -> String {
+        format!("CPU (rayon, {} threads)", rayon::current_num_threads())
+    }
+
+    fn coverage(&self, outlines: &[Outline], samples: usize, k: usize) -> Result<Vec<u32>, Error> {
+        check(samples, k)?;
+        Ok(outlines.par_iter().flat_map_iter(|o| cell_counts(&rasterize(o, samples), k)).collect())
+    }
+}
+
+/// The rasterisation kernel on the shared device.
+pub struct GpuRasterizer {
+    gpu: &'static GpuContext,
+}
+
+/// The segments of every ring of `outline`, closed, as (a.x, a.y, b.x, b.y).
+fn segments(outline: &Outline) -> impl Iterator<Item = [f32; 4]> + '_ {
+    outline.rings().flat_map(|ring| {
+        (0..ring.len()).map(move |i| {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+            [a.x as f32, a.y as f32, b.x as f32, b.y as f32]
+        })
+    })
+}
+
+impl GpuRasterizer {
+    /// The rasteriser on the shared device; `Err` says why there is none.
+    pub fn new() -> Result<Self, Error> {
+        Ok(GpuRasterizer { gpu: GpuContext::get()? })
+    }
+}
+
+impl Coverage for GpuRasterizer {
+    fn name(&self) -> String {
+        self.gpu.describe()
+    }
+
+    fn coverage(&self, outlines: &[Outline], samples: usize, k: usize) -> Result<Vec<u32>, Error> {
+        check(samples, k)?;
+        let gpu = self.gpu;
+        let limit = gpu.max_binding(u64::MAX);
+        // Chunks of consecutive outlines whose segments, tiles and counts each fit one binding.
+        let mut chunks: Vec<(usize, usize)> = Vec::new();
+        let (mut start, mut bytes) = (0, 0u64);
+        for (i, o) in outlines.iter().enumerate() {
+            let b = o.rings().map(|r| r.len() as u64 * 16).sum::<u64>() + (k * k * 4 + 8) as u64;
+            if b > limit {
+                return Err(Error::Param(format!(
+                    "{}: one outline's segments and counts exceed a storage binding",
+                    gpu.info.name
+                )));
+            }
+            if bytes + b > limit {
+                chunks.push((start, i));
+                (start, bytes) = (i, 0);
+            }
+            bytes += b;
+        }
+        if start < outlines.len() {
+            chunks.push((start, outlines.len()));
+        }
+        let mut out = Vec::with_capacity(outlines.len() * k * k);
+        gpu.job(|gpu| {
+            let pipeline = gpu.pipeline("rasterize", SHADER, "coverage", 0)?;
+            for &(from, to) in &chunks {
+                let batch = &outlines[from..to];
+                let mut segs: Vec<[f32; 4]> = Vec::new();
+                let mut tiles: Vec<[u32; 2]> = Vec::with_capacity(batch.len());
+                for o in batch {
+                    let first = segs.len() as u32;
+                    segs.extend(segments(o));
+                    tiles.push([first, segs.len() as u32 - first]);
+                }
+                let params = RasterParams {
+                    n_tiles: batch.len() as u32,
+                    size: samples as u32,
+                    k: k as u32,
+                    words: samples.div_ceil(32) as u32,
+                };
+                let uniform = gpu.uniform("raster params", &params);
+                let segs_buf = gpu.storage("segments", bytemuck::cast_slice(&segs));
+                let tiles_buf = gpu.storage("tiles", bytemuck::cast_slice(&tiles));
+                let bytes = (batch.len() * k * k * 4) as u64;
+                let counts = gpu.buffer("counts", bytes, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC);
+                let readback =
+                    gpu.buffer("readback", bytes, wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST);
+                let bind = gpu.bind(&pipeline, &[&uniform, &segs_buf, &tiles_buf, &counts]);
+                let mut encoder = gpu.device.create_command_encoder(&Default::default());
+                let groups = batch.len().min(gpu.max_groups() as usize) as u32;
+                gpu.dispatch(&mut encoder, &pipeline, &bind, (groups, 1));
+                gpu.finish_and_read(encoder, &counts, &readback, bytes, |b| out.extend(words(b)))?;
+            }
+            Ok(())
+        })?;
+        Ok(out)
+    }
+}
