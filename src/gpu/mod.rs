@@ -5,6 +5,7 @@
 //! | kernel | shader | dispatch | CPU reference |
 //! | --- | --- | --- | --- |
 //! | matching error, Eq. 1-4, top-`keep` per superpixel (section 5.1) | `match_error.wgsl` | [`GpuScorer`] | [`CpuScorer`] |
+//! | halftone strips of a plan | `render.wgsl` | [`GpuHalftone`] | [`CpuHalftone`](crate::export::CpuHalftone) |
 //! | black coverage per k x k sub-cell of candidate tiles (section 4.1) | `rasterize.wgsl` | [`GpuRasterizer`] | [`CpuCoverage`] |
 //!
 //! Everything runs on one shared [`GpuContext`]. [`DeviceChoice`] is the `--device` option; the
@@ -13,12 +14,14 @@
 mod context;
 mod match_error;
 mod rasterize;
+mod render;
 #[cfg(test)]
 mod shaders;
 
 pub use context::GpuContext;
 pub use match_error::{CHUNK_BYTES, GpuScorer, MAX_KEEP, candidate_words, uniform_limit};
 pub use rasterize::{Coverage, CpuCoverage, GpuRasterizer, MAX_SAMPLES, MAX_SUBCELLS, cell_counts};
+pub use render::{BATCH_BYTES, CpuStrips, GpuHalftone, MAX_PX, StripSource, select_halftone, write_halftone_on};
 
 use crate::Error;
 use crate::matching::{CpuScorer, Scorer};
@@ -41,6 +44,7 @@ pub enum DeviceChoice {
 pub enum Kernel {
     Matching,
     Rasterize,
+    Render,
 }
 
 impl Kernel {
@@ -48,6 +52,7 @@ impl Kernel {
         match self {
             Kernel::Matching => "matching",
             Kernel::Rasterize => "rasterisation",
+            Kernel::Render => "halftone",
         }
     }
 
@@ -57,6 +62,7 @@ impl Kernel {
         match self {
             Kernel::Matching => false,
             Kernel::Rasterize => true,
+            Kernel::Render => true,
         }
     }
 }

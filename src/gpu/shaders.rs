@@ -4,6 +4,7 @@
 pub const ALL: &[(&str, &str)] = &[
     ("match_error.wgsl", include_str!("../../shaders/match_error.wgsl")),
     ("rasterize.wgsl", include_str!("../../shaders/rasterize.wgsl")),
+    ("render.wgsl", include_str!("../../shaders/render.wgsl")),
 ];
 
 #[cfg(test)]

@@ -1,0 +1,92 @@
+//! The render kernel (`shaders/render.wgsl`) against `CpuHalftone::strip`: identical bytes for
+//! random plans, cell sizes and dispatch limits, batches of more than 65535 workgroups, and a
+//! whole PNG written both ways.
+
+mod gpu_common;
+
+use gpu_common::{Mix, gpu};
+use proptest::prelude::*;
+use wangfab::export::{CellTiles, CpuHalftone, Staged, line_bytes};
+use wangfab::gpu::{DeviceChoice, GpuHalftone, StripSource, write_halftone_on};
+use wangfab::tile::{Shape, TileGeometry};
+
+fn tiles(cols: usize, rows: usize, types: usize, seed: u64) -> CellTiles {
+    let mut mix = Mix(seed);
+    let mut u = || (mix.next() >> 11) as f64 / (1u64 << 53) as f64;
+    let geometries = (0..types)
+        .map(|t| {
+            let w = [u(), u(), u(), u()].map(|v| 0.05 + 0.55 * v);
+            let p = 1.5 + 4.0 * u();
+            let shape = if t % 2 == 1 { Shape::ring(p, 0.02 + 0.1 * u()) } else { Shape::cross(p) };
+            TileGeometry::new(w, shape)
+        })
+        .collect();
+    let cells = (0..cols * rows)
+        .map(|_| (((u() * types as f64) as u32).min(types as u32 - 1), (u() * 4.0) as u8 % 4))
+        .collect();
+    CellTiles { cols, rows, geometries, cells }
+}
+
+/// Every strip of `gpu` equals the CPU renderer's.
+fn assert_same_strips(tiles: &CellTiles, px: usize, gpu: &mut GpuHalftone) {
+    let cpu = CpuHalftone::new(tiles, px);
+    let n = px * line_bytes(tiles, px);
+    let (mut a, mut b) = (vec![0u8; n], vec![0u8; n]);
+    for r in 0..tiles.rows {
+        cpu.strip(tiles, r, &mut a);
+        gpu.strip(r, &mut b).expect("GPU strip");
+        assert!(a == b, "strip {r} differs ({} x {} cells at {px} px)", tiles.cols, tiles.rows);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+    #[test]
+    fn gpu_strips_equal_cpu_strips(
+        cols in 1usize..12,
+        rows in 1usize..6,
+        types in 1usize..6,
+        px in 1usize..70,
+        limit in prop_oneof![Just(u64::MAX), 64u64..4096],
+        seed in any::<u64>(),
+    ) {
+        let Some(_) = gpu() else { return Ok(()) };
+        let t = tiles(cols, rows, types, seed);
+        // A limit below a line or the runs table is refused; otherwise it only splits strips
+        // into dispatches.
+        match GpuHalftone::with_limit(&t, px, limit) {
+            Ok(mut g) => assert_same_strips(&t, px, &mut g),
+            Err(e) => prop_assert!(limit != u64::MAX && e.to_string().contains("exceed"), "{e}"),
+        }
+    }
+}
+
+#[test]
+fn strips_split_into_dispatches() {
+    let Some(_) = gpu() else { return };
+    // 320-byte lines, 4 KiB buffers: 12 lines per dispatch, 6 dispatches per strip.
+    let t = tiles(40, 3, 1, 4);
+    assert_same_strips(&t, 64, &mut GpuHalftone::with_limit(&t, 64, 4096).unwrap());
+}
+
+#[test]
+fn batches_of_more_than_65535_workgroups() {
+    let Some(_) = gpu() else { return };
+    // 200 x 50 cells at 128 px: one batch of 20 MB, 80000 workgroups of 256 bytes.
+    let t = tiles(200, 50, 8, 3);
+    assert_same_strips(&t, 128, &mut GpuHalftone::new(&t, 128).unwrap());
+}
+
+#[test]
+fn the_png_is_the_same_on_both_devices() {
+    let Some(_) = gpu() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let t = tiles(13, 7, 5, 9);
+    let (on_gpu, on_cpu) = (dir.path().join("gpu.png"), dir.path().join("cpu.png"));
+    let mut staged = Staged::new();
+    let line = write_halftone_on(DeviceChoice::Gpu, &t, 37, &on_gpu, &mut staged).unwrap();
+    assert!(line.starts_with("halftone on "), "{line}");
+    write_halftone_on(DeviceChoice::Cpu, &t, 37, &on_cpu, &mut staged).unwrap();
+    staged.commit().unwrap();
+    assert!(std::fs::read(&on_gpu).unwrap() == std::fs::read(&on_cpu).unwrap());
+}
