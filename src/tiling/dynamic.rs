@@ -107,6 +107,9 @@ pub fn generate_dynamic(
     if groups == 0 {
         return Vec::new();
     }
+    // Raster order, so that the clusters do not depend on the order a level visited them in.
+    let mut left = left.to_vec();
+    left.sort_by_key(|&(i, j)| (j, i));
     let points: Vec<[f64; 3]> = left.iter().map(|&(i, j)| feature(map, k, i, j)).collect();
     let assign = kmeans(&points, groups, p.seed);
     let mut proxies = vec![vec![0.0; k * k]; groups];

@@ -261,7 +261,7 @@ pub fn tile_multiscale(
     let mut reports = Vec::new();
     let order = if opts.strategy == Strategy::Paper { Order::Raster } else { opts.order };
     for &k in opts.sizes.iter().filter(|&&k| k > 1) {
-        let mut tiles: Vec<CombinedTile> = set.combined_of(k).cloned().collect();
+        let tiles: Vec<CombinedTile> = set.combined_of(k).cloned().collect();
         if tiles.is_empty() {
             continue;
         }
@@ -302,11 +302,12 @@ pub fn tile_multiscale(
             };
             let new = generate_dynamic(set, map, k, &left, &params);
             report.dynamic_types = new.len();
-            tiles.extend(new);
-            let (meta, cands) = candidates(&tiles, k);
+            // The superpixels left failed every old candidate, and placing more tiles only adds
+            // constraints: only the new candidates need ranking.
+            let (meta, cands) = candidates(&new, k);
             let ranking = scorer.rank(&qmap, &cands, &opts.score);
             let before = partial.placements.len();
-            place_level(&mut partial, &tiles, &meta, &ranking, &mut used, k, &psi_of, &left);
+            place_level(&mut partial, &new, &meta, &ranking, &mut used, k, &psi_of, &left);
             report.dynamic_placed = partial.placements.len() - before;
         }
         reports.push(report);

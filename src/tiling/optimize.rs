@@ -142,6 +142,10 @@ struct Costs<'a, C: CellCost> {
     cost: &'a C,
     n: usize,
     constraints: Option<&'a Constraints>,
+    /// Whether each row / column holds an active cell: strips over inactive cells only are
+    /// skipped (everything there costs nothing).
+    active_rows: Vec<bool>,
+    active_cols: Vec<bool>,
 }
 
 impl<C: CellCost> Costs<'_, C> {
@@ -245,6 +249,7 @@ fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid) {
     for parity in 0..2 {
         let strips: Vec<(usize, (Vec<u8>, Vec<u8>))> = (parity..rows)
             .step_by(2)
+            .filter(|&r| k.active_rows[r] || (r + 1 < rows && k.active_rows[r + 1]))
             .collect::<Vec<_>>()
             .into_par_iter()
             .map_init(Vec::new, |back, r| (r, row_strip(k, g, r, back)))
@@ -259,7 +264,9 @@ fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid) {
         let blocks: Vec<(usize, usize, (Vec<u8>, Vec<u8>))> = (0..cols.div_ceil(span))
             .filter_map(|b| {
                 let c0 = b * span + parity;
-                (c0 < cols).then(|| (c0, (cols - c0).div_ceil(2).min(COLUMN_BLOCK)))
+                let lanes = cols.saturating_sub(c0).div_ceil(2).min(COLUMN_BLOCK);
+                let active = (c0..(c0 + 2 * lanes).min(cols)).any(|c| k.active_cols[c]);
+                (c0 < cols && active).then_some((c0, lanes))
             })
             .collect::<Vec<_>>()
             .into_par_iter()
@@ -288,7 +295,15 @@ pub fn optimize_edges<C: CellCost>(
     start: EdgeGrid,
     opts: &OptimizeOptions,
 ) -> EdgeGrid {
-    let k = Costs { cost, n: colors, constraints };
+    let (cols, rows) = (start.cols, start.rows);
+    let (mut active_rows, mut active_cols) = (vec![constraints.is_none(); rows], vec![constraints.is_none(); cols]);
+    if let Some(c) = constraints {
+        for (cell, _) in c.active.iter().enumerate().filter(|(_, a)| **a) {
+            active_rows[cell / cols] = true;
+            active_cols[cell % cols] = true;
+        }
+    }
+    let k = Costs { cost, n: colors, constraints, active_rows, active_cols };
     let mut g = start;
     let mut err = k.total(&g);
     for _ in 0..opts.max_sweeps {

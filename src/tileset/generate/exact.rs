@@ -5,6 +5,7 @@
 //! the open cells plus the west edge of the next cell (n^(k+1) states, n^2 choices per cell). The
 //! least alpha sum / k^2 + beta max is the best over the thresholds m from the smallest feasible
 //! one upwards, stopping as soon as beta m alone, with the unbounded least sum, cannot win.
+//! Tiles with at most 12 internal edges (k <= 3) are solved by enumeration, exact for all of Eq. 1.
 
 use super::Problem;
 
@@ -103,7 +104,66 @@ fn refine(p: &Problem, cells: &mut [[u8; 4]]) {
     }
 }
 
+/// Internal edges up to which every colouring is enumerated (k <= 3): exact for the full Eq. 1.
+const ENUMERATE_EDGES: usize = 12;
+
+/// The colouring with the least full Eq. 1 error among all of them (ties: the first in
+/// enumeration order).
+fn enumerate(p: &Problem) -> Vec<[u8; 4]> {
+    let k = p.k;
+    let edges = 2 * k * (k - 1);
+    let mut cells = vec![[0u8; 4]; k * k];
+    let mut best: Option<(u32, Vec<[u8; 4]>)> = None;
+    for code in 0..p.n.pow(edges as u32) {
+        // Horizontal internal edges first (below row i, column j), then vertical ones.
+        let mut rest = code;
+        let mut next = || {
+            let c = (rest % p.n) as u8;
+            rest /= p.n;
+            c
+        };
+        let mut south = vec![0u8; (k - 1) * k];
+        let mut east = vec![0u8; k * (k - 1)];
+        south.iter_mut().chain(east.iter_mut()).for_each(|e| *e = next());
+        for i in 0..k {
+            for j in 0..k {
+                cells[i * k + j] = [
+                    if i == 0 { p.sides[0] } else { south[(i - 1) * k + j] },
+                    if j + 1 == k { p.sides[1] } else { east[i * (k - 1) + j] },
+                    if i + 1 == k { p.sides[2] } else { south[i * k + j] },
+                    if j == 0 { p.sides[3] } else { east[i * (k - 1) + j - 1] },
+                ];
+            }
+        }
+        let e = p.error(&cells);
+        if best.as_ref().is_none_or(|b| e < b.0) {
+            best = Some((e, cells.clone()));
+        }
+    }
+    best.expect("at least one colouring").1
+}
+
+/// Small tiles (k <= 3): every colouring, exact for Eq. 1. Larger: the exact optimum of
+/// alpha E_avg + beta E_max for every threshold that can still win, each refined on the full
+/// Eq. 1, the best kept.
 pub fn generate(p: &Problem) -> Vec<[u8; 4]> {
+    if 2 * p.k * (p.k - 1) <= ENUMERATE_EDGES {
+        return enumerate(p);
+    }
+    let mut best: Option<(u32, Vec<[u8; 4]>)> = None;
+    for mut cells in avg_max_optima(p) {
+        refine(p, &mut cells);
+        let e = p.error(&cells);
+        if best.as_ref().is_none_or(|b| e < b.0) {
+            best = Some((e, cells));
+        }
+    }
+    best.expect("at least one colouring").1
+}
+
+/// The least alpha E_avg + beta E_max colourings per threshold that can still win, the overall
+/// optimum first.
+fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     let err: Vec<Vec<u32>> =
         p.target.iter().map(|&t| p.tuple_q.iter().map(|&d| (t as i32 - d as i32).unsigned_abs()).collect()).collect();
     let mut thresholds: Vec<u32> = err.iter().flatten().copied().collect();
@@ -117,19 +177,68 @@ pub fn generate(p: &Problem) -> Vec<[u8; 4]> {
         if bounded_dp(p, &err, thresholds[mid]).is_some() { hi = mid } else { lo = mid + 1 }
     }
     let max_of = |cells: &[[u8; 4]]| (0..cells.len()).map(|c| err[c][p.index(cells[c])]).max().unwrap_or(0);
-    let mut best = (avg_max(p, free_sum, max_of(&free_cells)), free_cells);
+    let mut best = avg_max(p, free_sum, max_of(&free_cells));
+    let mut found = vec![(best, free_cells)];
     for &m in &thresholds[lo..] {
-        if avg_max(p, free_sum, m) >= best.0 {
+        if avg_max(p, free_sum, m) >= best {
             break;
         }
         if let Some((sum, cells)) = bounded_dp(p, &err, m) {
             let score = avg_max(p, sum, max_of(&cells));
-            if score < best.0 {
-                best = (score, cells);
+            best = best.min(score);
+            found.push((score, cells));
+        }
+    }
+    found.sort_by_key(|f| f.0);
+    found.into_iter().map(|f| f.1).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::matching::error::{GRADIENT, UNIFORM};
+    use crate::tileset::generate::Request;
+    use crate::tileset::{TileSet, TileSetParams};
+
+    /// The dynamic programme's alpha E_avg + beta E_max optimum equals brute force (k = 2, 3).
+    #[test]
+    fn avg_max_optimum_matches_brute_force() {
+        let set = TileSet::build(TileSetParams::default()).unwrap();
+        for k in [2, 3] {
+            for (c, w) in [(0, UNIFORM), (7, GRADIENT), (17, UNIFORM), (23, GRADIENT)] {
+                let patch: Vec<f64> = (0..k * k).map(|i| 0.15 + 0.7 * ((i * 37 + c) % 11) as f64 / 10.0).collect();
+                let p = Problem::new(&set, &Request { k, sides: set.classes.rep(c), patch: &patch, weights: w });
+                let score = |cells: &[[u8; 4]]| {
+                    let e: Vec<u32> = cells
+                        .iter()
+                        .zip(&p.target)
+                        .map(|(&t, &d)| (d as i32 - p.tuple_q[p.index(t)] as i32).unsigned_abs())
+                        .collect();
+                    avg_max(&p, e.iter().map(|&x| x as u64).sum(), *e.iter().max().unwrap())
+                };
+                let dp = score(&avg_max_optima(&p)[0]);
+                // Brute force over all colourings via the enumerator's loop, scoring avg + max.
+                let edges = 2 * k * (k - 1);
+                let mut brute = u64::MAX;
+                for code in 0..3usize.pow(edges as u32) {
+                    let digit = |e: usize| ((code / 3usize.pow(e as u32)) % 3) as u8;
+                    let south = |i: usize, j: usize| digit((i - 1) * k + j);
+                    let east = |i: usize, j: usize| digit((k - 1) * k + i * (k - 1) + j);
+                    let cells: Vec<[u8; 4]> = (0..k * k)
+                        .map(|c| {
+                            let (i, j) = (c / k, c % k);
+                            [
+                                if i == 0 { p.sides[0] } else { south(i, j) },
+                                if j + 1 == k { p.sides[1] } else { east(i, j) },
+                                if i + 1 == k { p.sides[2] } else { south(i + 1, j) },
+                                if j == 0 { p.sides[3] } else { east(i, j - 1) },
+                            ]
+                        })
+                        .collect();
+                    brute = brute.min(score(&cells));
+                }
+                assert_eq!(dp, brute, "k = {k}, class {c}");
             }
         }
     }
-    let mut cells = best.1;
-    refine(p, &mut cells);
-    cells
 }
