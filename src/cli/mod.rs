@@ -5,6 +5,7 @@ mod multiscale;
 mod outputs;
 mod render;
 mod stages;
+mod sweep;
 mod tile;
 mod tileset;
 
@@ -28,6 +29,8 @@ enum Command {
     Tileset(tileset::TilesetArgs),
     /// Re-render a saved plan.
     Render(render::RenderArgs),
+    /// Tile over a range of psi and write the error / pieces / types trade-off (CSV and plot).
+    Sweep(sweep::SweepArgs),
     /// Complete a brick Wang tiling of a board, or prove that none exists.
     Brick(brick::BrickArgs),
 }
@@ -50,6 +53,7 @@ pub fn main() -> ExitCode {
         Some(Command::Tile(args)) => tile::run(args),
         Some(Command::Tileset(args)) => tileset::run(args),
         Some(Command::Render(args)) => render::run(args),
+        Some(Command::Sweep(args)) => sweep::run(args),
         Some(Command::Brick(args)) => brick::run(args),
         None => tile::run_sample(),
     };

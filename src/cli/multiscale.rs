@@ -9,9 +9,6 @@ use wangfab::tiling::{MultiScaleOptions, Order, Strategy};
 
 #[derive(clap::Args)]
 pub struct MultiScaleArgs {
-    /// Matching threshold psi: the largest Eq. 1 error a 2x2 or 4x4 tile may have.
-    #[arg(long, default_value_t = 0.08)]
-    pub psi: f64,
     #[arg(long, value_enum, default_value_t = Strategy::Optimize)]
     pub strategy: Strategy,
     /// Visiting order of the large-tile levels (`--strategy paper` always uses raster).
@@ -37,7 +34,6 @@ pub struct MultiScaleArgs {
 impl Default for MultiScaleArgs {
     fn default() -> Self {
         MultiScaleArgs {
-            psi: 0.08,
             strategy: Strategy::Optimize,
             order: Order::BestFirst,
             dynamic: 8,
@@ -50,8 +46,14 @@ impl Default for MultiScaleArgs {
 }
 
 impl MultiScaleArgs {
-    /// Library options for a `cols x rows` grid.
-    pub fn options(&self, tileset: &TileSetOpts, cols: usize, rows: usize) -> anyhow::Result<MultiScaleOptions> {
+    /// Library options for a `cols x rows` grid at threshold `psi`.
+    pub fn options(
+        &self,
+        tileset: &TileSetOpts,
+        psi: f64,
+        cols: usize,
+        rows: usize,
+    ) -> anyhow::Result<MultiScaleOptions> {
         let unit = |name: &str, v: f64| {
             if v.is_finite() && (0.0..=1.0).contains(&v) {
                 Ok(v)
@@ -65,7 +67,7 @@ impl MultiScaleArgs {
         };
         Ok(MultiScaleOptions {
             sizes: tileset.sizes()?,
-            psi: unit("psi", self.psi)?,
+            psi: unit("psi", psi)?,
             strategy: self.strategy,
             order: self.order,
             dynamic: self.dynamic,

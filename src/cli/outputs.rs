@@ -7,7 +7,8 @@ use std::time::Duration;
 use anyhow::Context;
 
 use super::stages::{format_times, stage};
-use wangfab::export::{Staged, render_cells, write_error_map, write_halftone, write_placement_map};
+use wangfab::export::{Staged, render_cells, write_error_map, write_placement_map};
+use wangfab::gpu::{DeviceChoice, write_halftone_on};
 use wangfab::plan::Plan;
 
 /// Default pixels per cell of the halftone.
@@ -16,13 +17,18 @@ pub const DEFAULT_PX: usize = 32;
 const AUTO_MAX_SIDE: usize = 16384;
 pub const MAX_PX: usize = 1024;
 
-/// `--px`, or the default lowered so that large walls stay a manageable picture.
-pub fn pixels_per_cell(px: Option<usize>, plan: &Plan) -> anyhow::Result<usize> {
+/// Checks `--px` before any work is done.
+pub fn check_px(px: Option<usize>) -> anyhow::Result<()> {
     match px {
         Some(p) if !(1..=MAX_PX).contains(&p) => anyhow::bail!("--px {p} must be between 1 and {MAX_PX}"),
-        Some(p) => Ok(p),
-        None => Ok((AUTO_MAX_SIDE / plan.grid.cols.max(plan.grid.rows)).clamp(1, DEFAULT_PX)),
+        _ => Ok(()),
     }
+}
+
+/// `--px` (checked by [`check_px`]), or the default lowered so that large walls stay a
+/// manageable picture.
+pub fn pixels_per_cell(px: Option<usize>, plan: &Plan) -> usize {
+    px.unwrap_or_else(|| (AUTO_MAX_SIDE / plan.grid.cols.max(plan.grid.rows)).clamp(1, DEFAULT_PX))
 }
 
 /// Creates `out` if needed and writes every output of `plan` into it.
@@ -31,6 +37,7 @@ pub fn write_outputs(
     out: &Path,
     px: usize,
     write_plan: bool,
+    device: DeviceChoice,
     times: &mut Vec<(&'static str, Duration)>,
 ) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
@@ -43,7 +50,8 @@ pub fn write_outputs(
         written.push(p);
     }
     let halftone = out.join("halftone.png");
-    stage(times, "render", || write_halftone(&tiles, px, &halftone, &mut staged))?;
+    let renderer = stage(times, "render", || write_halftone_on(device, &tiles, px, &halftone, &mut staged))?;
+    println!("wangfab: {renderer}");
     let placement = out.join("placement.png");
     let error = out.join("error.png");
     write_placement_map(plan, &placement, &mut staged)?;

@@ -5,8 +5,9 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
-use super::outputs::{pixels_per_cell, print_summary, write_outputs};
+use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
+use wangfab::gpu::DeviceChoice;
 use wangfab::plan::{Plan, validate};
 
 #[derive(clap::Args)]
@@ -19,9 +20,13 @@ pub struct RenderArgs {
     /// Halftone pixels per cell [default: 32, fewer for walls over 16384 pixels a side].
     #[arg(long)]
     pub px: Option<usize>,
+    /// Where the halftone is rendered.
+    #[arg(long, value_enum, default_value_t = DeviceChoice::Auto)]
+    pub device: DeviceChoice,
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    check_px(args.px)?;
     let mut times = Vec::new();
     let path = &args.plan;
     let plan: Plan = stage(&mut times, "load", || -> anyhow::Result<Plan> {
@@ -34,8 +39,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     });
-    let px = pixels_per_cell(args.px, &plan)?;
-    let written = write_outputs(&plan, &out, px, false, &mut times)?;
+    let px = pixels_per_cell(args.px, &plan);
+    let written = write_outputs(&plan, &out, px, false, args.device, &mut times)?;
     println!("wangfab: rendered {}", path.display());
     print_summary(&plan, &times, &written);
     Ok(ExitCode::SUCCESS)

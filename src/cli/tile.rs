@@ -6,11 +6,11 @@ use std::process::ExitCode;
 use anyhow::Context;
 
 use super::multiscale::MultiScaleArgs;
-use super::outputs::{pixels_per_cell, print_summary, write_outputs};
+use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use super::tileset::TileSetOpts;
 use wangfab::density::{InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
-use wangfab::matching::CpuScorer;
+use wangfab::gpu::{DeviceChoice, select_scorer};
 use wangfab::plan::validate;
 use wangfab::tiling::{PsiTarget, search_psi, tile_at};
 
@@ -37,12 +37,18 @@ pub struct TileArgs {
     /// What the input's values are.
     #[arg(long, value_enum, default_value_t = InputValues::Auto)]
     pub values: InputValues,
+    /// Matching threshold psi: the largest Eq. 1 error a 2x2 or 4x4 tile may have.
+    #[arg(long, default_value_t = 0.08)]
+    pub psi: f64,
     /// Pick psi by binary search: the smallest error with at most N pieces.
     #[arg(long, conflicts_with = "target_error")]
     pub target_pieces: Option<usize>,
     /// Pick psi by binary search: the fewest pieces with mean error at most E.
     #[arg(long)]
     pub target_error: Option<f64>,
+    /// Where the matching kernel and the halftone renderer run.
+    #[arg(long, value_enum, default_value_t = DeviceChoice::Auto)]
+    pub device: DeviceChoice,
     #[command(flatten)]
     pub multiscale: MultiScaleArgs,
     #[command(flatten)]
@@ -58,17 +64,23 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     if args.cols == 0 || args.rows == Some(0) {
         anyhow::bail!("--cols and --rows must be at least 1");
     }
+    check_px(args.px)?;
     let mut times = Vec::new();
     let field = stage(&mut times, "load", || load_field(&args.image, LoadOptions { values: args.values }))?;
     let rows = args.rows.unwrap_or_else(|| rows_for(args.cols, field.width, field.height));
     if args.cols.saturating_mul(rows) > MAX_CELLS {
         anyhow::bail!("{} x {rows} cells is more than the {MAX_CELLS} this build tiles", args.cols);
     }
-    let opts = args.multiscale.options(&args.tileset, args.cols, rows)?;
+    let opts = args.multiscale.options(&args.tileset, args.psi, args.cols, rows)?;
     let set = stage(&mut times, "tile set", || args.tileset.load_or_build())?;
     let mapping = Mapping { mode: args.range, range: set.params.density_range };
     let map = density_map(&field, args.cols, rows, mapping);
-    let scorer = CpuScorer;
+    // Fail on an unusable output folder before any work (it stays empty until the end).
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
+    let (scorer, device_line) = select_scorer(args.device)?;
+    println!("wangfab: {device_line}");
+    let scorer = scorer.as_ref();
     let target = match (args.target_pieces, args.target_error) {
         (Some(n), _) => Some(PsiTarget::Pieces(n)),
         (None, Some(e)) if e.is_finite() && e >= 0.0 => Some(PsiTarget::Error(e)),
@@ -76,13 +88,13 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         (None, None) => None,
     };
     let tiled = stage(&mut times, "tiling", || match target {
-        Some(t) => search_psi(&set, &map, mapping, &opts, &scorer, t),
-        None => tile_at(&set, &map, mapping, &opts, &scorer, opts.psi),
+        Some(t) => search_psi(&set, &map, mapping, &opts, scorer, t),
+        None => tile_at(&set, &map, mapping, &opts, scorer, opts.psi),
     });
     let plan = tiled.plan;
     validate(&plan).map_err(|e| anyhow::anyhow!("internal error: the plan does not validate: {e}"))?;
-    let px = pixels_per_cell(args.px, &plan)?;
-    let written = write_outputs(&plan, &args.out, px, true, &mut times)?;
+    let px = pixels_per_cell(args.px, &plan);
+    let written = write_outputs(&plan, &args.out, px, true, args.device, &mut times)?;
     println!(
         "wangfab: {} -> {:?} tiling, sizes {:?}, psi {:.4}",
         args.image.display(),
@@ -114,8 +126,10 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         image: path,
         cols: 100,
         rows: None,
+        psi: 0.08,
         target_pieces: None,
         target_error: None,
+        device: DeviceChoice::Auto,
         multiscale: MultiScaleArgs::default(),
         out: Path::new("out").to_path_buf(),
         px: None,

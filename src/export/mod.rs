@@ -1,9 +1,12 @@
-//! Outputs of a plan: the halftone, placement and error images, and staged (all-or-nothing) writes.
+//! Outputs of a plan: the halftone, placement and error images, the sweep plot, and staged
+//! (all-or-nothing) writes.
 
 mod maps;
+mod plot;
 mod render;
 mod staged;
 
 pub use maps::{write_error_map, write_placement_map};
+pub use plot::{SweepPoint, write_sweep_plot};
 pub use render::{CellTiles, CpuHalftone, line_bytes, render_cells, write_halftone, write_halftone_with};
 pub use staged::Staged;

@@ -1,0 +1,109 @@
+//! `wangfab sweep IMAGE --psi A:B:N`: tilings over a range of psi, as a CSV and a trade-off plot.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+
+use super::multiscale::MultiScaleArgs;
+use super::tileset::TileSetOpts;
+use wangfab::density::{InputValues, LoadOptions, Mapping, RangeMode, density_map, load_field};
+use wangfab::export::{Staged, SweepPoint, write_sweep_plot};
+use wangfab::gpu::{DeviceChoice, select_scorer};
+use wangfab::tiling::tile_at;
+
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    pub image: PathBuf,
+    #[arg(long, default_value_t = 100)]
+    pub cols: usize,
+    #[arg(long)]
+    pub rows: Option<usize>,
+    /// psi range FROM:TO:STEPS (inclusive, STEPS >= 2).
+    #[arg(long, default_value = "0.02:0.3:15")]
+    pub psi: String,
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    #[arg(long, value_enum, default_value_t = InputValues::Auto)]
+    pub values: InputValues,
+    /// Where the matching kernel runs.
+    #[arg(long, value_enum, default_value_t = DeviceChoice::Auto)]
+    pub device: DeviceChoice,
+    #[command(flatten)]
+    pub multiscale: MultiScaleArgs,
+    #[command(flatten)]
+    pub tileset: TileSetOpts,
+}
+
+fn parse_range(s: &str) -> anyhow::Result<Vec<f64>> {
+    let bad = || anyhow::anyhow!("--psi {s:?} must be FROM:TO:STEPS with 0 <= FROM <= TO <= 1 and STEPS >= 2");
+    let parts: Vec<&str> = s.split(':').collect();
+    let [a, b, n] = parts[..] else { return Err(bad()) };
+    let (a, b): (f64, f64) = (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
+    let n: usize = n.parse().map_err(|_| bad())?;
+    if !(a.is_finite() && b.is_finite() && 0.0 <= a && a <= b && b <= 1.0 && n >= 2 && n <= 1000) {
+        return Err(bad());
+    }
+    Ok((0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect())
+}
+
+pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
+    let psis = parse_range(&args.psi)?;
+    if args.cols == 0 || args.rows == Some(0) {
+        anyhow::bail!("--cols and --rows must be at least 1");
+    }
+    let field = load_field(&args.image, LoadOptions { values: args.values })?;
+    let rows = args
+        .rows
+        .unwrap_or_else(|| ((args.cols as f64 * field.height as f64 / field.width as f64).round() as usize).max(1));
+    let opts = args.multiscale.options(&args.tileset, psis[0], args.cols, rows)?;
+    let set = args.tileset.load_or_build()?;
+    let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };
+    let map = density_map(&field, args.cols, rows, mapping);
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
+    let (scorer, device_line) = select_scorer(args.device)?;
+    println!("wangfab: {device_line}");
+    let mut csv = String::from(
+        "psi,pieces,pieces_4,pieces_2,pieces_1,types,types_4,types_2,types_1,reduction,mean_error,max_error\n",
+    );
+    let mut points = Vec::new();
+    println!("{:>7} {:>8} {:>6} {:>10}", "psi", "pieces", "types", "mean err");
+    for &psi in &psis {
+        let s = tile_at(&set, &map, mapping, &opts, scorer.as_ref(), psi).plan.stats;
+        let of = |m: &wangfab::plan::SizeCounts, k: &str| m.get(k).copied().unwrap_or(0);
+        csv.push_str(&format!(
+            "{psi:.6},{},{},{},{},{},{},{},{},{:.6},{:.6},{:.6}\n",
+            of(&s.pieces, "total"),
+            of(&s.pieces, "4"),
+            of(&s.pieces, "2"),
+            of(&s.pieces, "1"),
+            of(&s.types, "total"),
+            of(&s.types, "4"),
+            of(&s.types, "2"),
+            of(&s.types, "1"),
+            s.reduction,
+            s.mean_error,
+            s.max_error
+        ));
+        println!(
+            "{psi:>7.4} {:>8} {:>6} {:>9.2}%",
+            of(&s.pieces, "total"),
+            of(&s.types, "total"),
+            100.0 * s.mean_error
+        );
+        points.push(SweepPoint {
+            psi,
+            pieces: of(&s.pieces, "total"),
+            types: of(&s.types, "total"),
+            mean_error: s.mean_error,
+        });
+    }
+    let mut staged = Staged::new();
+    let (csv_path, png_path) = (args.out.join("sweep.csv"), args.out.join("sweep.png"));
+    staged.write(&csv_path, csv.as_bytes())?;
+    write_sweep_plot(&points, &png_path, &mut staged)?;
+    staged.commit()?;
+    println!("wrote {} and {}", csv_path.display(), png_path.display());
+    Ok(ExitCode::SUCCESS)
+}
