@@ -24,7 +24,7 @@ pub fn gpu() -> Option<&'static GpuContext> {
 pub struct Mix(pub u64);
 
 impl Mix {
-    pub fn next(&mut self) -> u64 {
+    pub fn draw(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -34,7 +34,7 @@ impl Mix {
 
     /// A quantised density; one in four draws is one of three levels, so that errors tie.
     pub fn density(&mut self) -> u16 {
-        let r = self.next();
-        if r % 4 == 0 { [0, 2048, 4095][(r >> 8) as usize % 3] } else { ((r >> 16) % 4096) as u16 }
+        let r = self.draw();
+        if r.is_multiple_of(4) { [0, 2048, 4095][(r >> 8) as usize % 3] } else { ((r >> 16) % 4096) as u16 }
     }
 }

@@ -62,7 +62,7 @@ fn seventy_thousand_tiles_in_chunks() {
     let Some(_) = gpu() else { return };
     // 70000 workgroups, and about 200 MiB of segments: two bindings on lavapipe.
     let mut mix = Mix(5);
-    let mut u = || (mix.next() >> 11) as f64 / (1u64 << 53) as f64;
+    let mut u = || (mix.draw() >> 11) as f64 / (1u64 << 53) as f64;
     let geoms: Vec<TileGeometry> =
         (0..70_000).map(|_| geometry([u(), u(), u(), u()], 1.5 + 4.0 * u(), u() < 0.5, u())).collect();
     // At 32 samples a tile's count may be off the exact area by more than 0.5%: compare with the

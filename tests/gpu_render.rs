@@ -12,7 +12,7 @@ use wangfab::tile::{Shape, TileGeometry};
 
 fn tiles(cols: usize, rows: usize, types: usize, seed: u64) -> CellTiles {
     let mut mix = Mix(seed);
-    let mut u = || (mix.next() >> 11) as f64 / (1u64 << 53) as f64;
+    let mut u = || (mix.draw() >> 11) as f64 / (1u64 << 53) as f64;
     let geometries = (0..types)
         .map(|t| {
             let w = [u(), u(), u(), u()].map(|v| 0.05 + 0.55 * v);

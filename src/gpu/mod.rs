@@ -27,44 +27,21 @@ use crate::Error;
 use crate::matching::{CpuScorer, Scorer};
 
 /// Where the kernels run (`--device`).
+///
+/// `Auto` takes a hardware GPU when there is one. On a machine without one it takes the CPU path
+/// for every kernel, because on a 2-core machine `benches/gpu.rs` measured the CPU path faster
+/// than lavapipe (llvmpipe, LLVM 15, 256-bit) for each of them: matching 2.5-6x (e.g. 512^2 cells,
+/// k = 4: 8.5e7 against 1.3e7 evaluations/s), rasterisation 1.4x (4100 against 2900 tiles/s at
+/// 256 x 256 samples), halftone strips 17x (940 against 56 megapixels/s).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum DeviceChoice {
-    /// A hardware GPU when there is one; otherwise, per kernel, whichever of lavapipe and the CPU
-    /// path measured faster on a 2-core machine (see [`Kernel::lavapipe_wins`]).
+    /// A hardware GPU when there is one, the CPU path otherwise.
     #[default]
     Auto,
-    /// The GPU adapter (lavapipe counts); an error when there is none.
+    /// The GPU adapter, a software one (lavapipe) included; an error when there is none.
     Gpu,
     /// The CPU path (rayon).
     Cpu,
-}
-
-/// The kernels, for [`DeviceChoice::Auto`]'s decision.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kernel {
-    Matching,
-    Rasterize,
-    Render,
-}
-
-impl Kernel {
-    fn label(self) -> &'static str {
-        match self {
-            Kernel::Matching => "matching",
-            Kernel::Rasterize => "rasterisation",
-            Kernel::Render => "halftone",
-        }
-    }
-
-    /// Whether lavapipe beats the CPU path for this kernel on a machine without a GPU
-    /// (`benches/gpu.rs`, 2 cores).
-    pub fn lavapipe_wins(self) -> bool {
-        match self {
-            Kernel::Matching => false,
-            Kernel::Rasterize => true,
-            Kernel::Render => true,
-        }
-    }
 }
 
 /// Where a kernel runs.
@@ -74,41 +51,55 @@ enum Place {
     Cpu(String),
 }
 
-/// Where `kernel` runs for `choice`; `Gpu` without an adapter is an error.
-fn decide(choice: DeviceChoice, kernel: Kernel) -> Result<Place, Error> {
+/// Where a kernel runs for `choice`; `Gpu` without an adapter is an error.
+fn decide(choice: DeviceChoice) -> Result<Place, Error> {
     Ok(match choice {
         DeviceChoice::Cpu => Place::Cpu("--device cpu".into()),
         DeviceChoice::Gpu => Place::Gpu(GpuContext::get()?),
         DeviceChoice::Auto => match GpuContext::get() {
             Err(e) => Place::Cpu(e.to_string()),
-            Ok(gpu) if gpu.is_software() && !kernel.lavapipe_wins() => {
-                Place::Cpu(format!("faster here than the software adapter {}", gpu.info.name))
-            }
+            Ok(gpu) if gpu.is_software() => Place::Cpu(format!(
+                "faster here than the software adapter {} (benches/gpu.rs); --device gpu to use it",
+                gpu.info.name
+            )),
             Ok(gpu) => Place::Gpu(gpu),
         },
     })
 }
 
-/// One line naming where `kernel` runs.
-fn line(kernel: Kernel, on: &str, why: Option<&str>) -> String {
+/// One line naming where `kernel` runs, and why when it is the CPU.
+fn line(kernel: &str, on: &str, why: Option<&str>) -> String {
     match why {
-        Some(why) => format!("{} on {on}: {why}", kernel.label()),
-        None => format!("{} on {on}", kernel.label()),
+        Some(why) => format!("{kernel} on {on}: {why}"),
+        None => format!("{kernel} on {on}"),
     }
 }
 
 /// The scorer for `choice` and one line naming the adapter or the CPU path (and why).
 pub fn select_scorer(choice: DeviceChoice) -> Result<(Box<dyn Scorer>, String), Error> {
-    Ok(match decide(choice, Kernel::Matching)? {
-        Place::Gpu(gpu) => (Box::new(GpuScorer::new()?), line(Kernel::Matching, &gpu.describe(), None)),
-        Place::Cpu(why) => (Box::new(CpuScorer), line(Kernel::Matching, &CpuScorer.name(), Some(&why))),
+    Ok(match decide(choice)? {
+        Place::Gpu(gpu) => (Box::new(GpuScorer::new()?), line("matching", &gpu.describe(), None)),
+        Place::Cpu(why) => (Box::new(CpuScorer), line("matching", &CpuScorer.name(), Some(&why))),
     })
 }
 
 /// The tile rasteriser for `choice` and one line naming the adapter or the CPU path (and why).
 pub fn select_rasterizer(choice: DeviceChoice) -> Result<(Box<dyn Coverage>, String), Error> {
-    Ok(match decide(choice, Kernel::Rasterize)? {
-        Place::Gpu(gpu) => (Box::new(GpuRasterizer::new()?), line(Kernel::Rasterize, &gpu.describe(), None)),
-        Place::Cpu(why) => (Box::new(CpuCoverage), line(Kernel::Rasterize, &CpuCoverage.name(), Some(&why))),
+    Ok(match decide(choice)? {
+        Place::Gpu(gpu) => (Box::new(GpuRasterizer::new()?), line("rasterisation", &gpu.describe(), None)),
+        Place::Cpu(why) => (Box::new(CpuCoverage), line("rasterisation", &CpuCoverage.name(), Some(&why))),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cpu_choice_names_the_cpu_path_and_why() {
+        let (scorer, line) = select_scorer(DeviceChoice::Cpu).unwrap();
+        assert_eq!(line, format!("matching on {}: --device cpu", scorer.name()));
+        let (_, line) = select_rasterizer(DeviceChoice::Cpu).unwrap();
+        assert!(line.starts_with("rasterisation on CPU") && line.ends_with("--device cpu"), "{line}");
+    }
 }

@@ -36,7 +36,7 @@ pub trait Coverage: Sync {
 }
 
 fn check(samples: usize, k: usize) -> Result<(), Error> {
-    if !(1..=MAX_SUBCELLS).contains(&k) || samples == 0 || samples > MAX_SAMPLES || samples % k != 0 {
+    if !(1..=MAX_SUBCELLS).contains(&k) || samples == 0 || samples > MAX_SAMPLES || !samples.is_multiple_of(k) {
         return Err(Error::Param(format!(
             "coverage of {samples} samples in {k} x {k} sub-cells: need k in 1..={MAX_SUBCELLS} dividing samples <= {MAX_SAMPLES}"
         )));

@@ -13,7 +13,7 @@ use bytemuck::{Pod, Zeroable};
 use rayon::prelude::*;
 
 use super::context::GpuContext;
-use super::{DeviceChoice, Kernel, Place, decide, line};
+use super::{DeviceChoice, Place, decide, line};
 use crate::Error;
 use crate::export::{CellTiles, CpuHalftone, Staged, line_bytes, write_halftone_with};
 use crate::tile::{Raster, rasterize};
@@ -263,9 +263,9 @@ pub fn select_halftone<'a>(
     tiles: &'a CellTiles,
     px: usize,
 ) -> Result<(Box<dyn StripSource + 'a>, String), Error> {
-    Ok(match decide(choice, Kernel::Render)? {
-        Place::Gpu(gpu) => (Box::new(GpuHalftone::new(tiles, px)?), line(Kernel::Render, &gpu.describe(), None)),
-        Place::Cpu(why) => (Box::new(CpuStrips::new(tiles, px)), line(Kernel::Render, "CPU", Some(&why))),
+    Ok(match decide(choice)? {
+        Place::Gpu(gpu) => (Box::new(GpuHalftone::new(tiles, px)?), line("halftone", &gpu.describe(), None)),
+        Place::Cpu(why) => (Box::new(CpuStrips::new(tiles, px)), line("halftone", "CPU", Some(&why))),
     })
 }
 
