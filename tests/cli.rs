@@ -43,7 +43,7 @@ fn assert_refused(args: &[&str], expect: &str) {
     let out = dir.path().join("out");
     let mut full: Vec<&str> = args.to_vec();
     let out_s = out.to_str().unwrap().to_string();
-    if args[0] == "tile" {
+    if args[0] == "tile" || args[0] == "sweep" {
         full.extend(["--out", &out_s]);
     }
     let o = wangfab(&full, dir.path());
@@ -168,4 +168,25 @@ fn bare_wangfab_tiles_the_sample() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(dir.path().join("out/plan.json").is_file());
     assert!(dir.path().join("out/halftone.png").is_file());
+}
+
+#[test]
+fn sweep_writes_the_trade_off_and_tile_meets_a_piece_budget() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let img = data("text.png");
+    let o = wangfab(&["sweep", img.to_str().unwrap(), "--cols", "40", "--psi", "0.02:0.2:3", "--out", "s"], d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(d.join("s/sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(csv.starts_with("psi,pieces,"));
+    let plot = image::open(d.join("s/sweep.png")).unwrap();
+    assert!(plot.width() > 100);
+    assert_refused(&["sweep", img.to_str().unwrap(), "--psi", "0.3:0.1:4"], "--psi");
+    let o = wangfab(&["tile", img.to_str().unwrap(), "--cols", "40", "--target-pieces", "300", "--out", "t"], d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("t/plan.json")).unwrap()).unwrap();
+    assert!(plan["stats"]["pieces"]["total"].as_u64().unwrap() <= 300);
+    assert!(plan["tile_types"].as_array().unwrap().iter().any(|t| t["size"] == 4));
 }

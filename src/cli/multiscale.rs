@@ -32,15 +32,17 @@ pub struct MultiScaleArgs {
 }
 
 impl Default for MultiScaleArgs {
+    /// The library's defaults (for the bare `wangfab` run).
     fn default() -> Self {
+        let o = MultiScaleOptions::default();
         MultiScaleArgs {
-            strategy: Strategy::Optimize,
-            order: Order::BestFirst,
-            dynamic: 8,
-            max_types: None,
+            strategy: o.strategy,
+            order: o.order,
+            dynamic: o.dynamic,
+            max_types: o.max_types,
             keep_fine: None,
-            adaptive_psi: false,
-            gradient_threshold: 0.04,
+            adaptive_psi: o.adaptive_psi,
+            gradient_threshold: o.score.gradient_threshold,
         }
     }
 }

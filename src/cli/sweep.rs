@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 
 use super::multiscale::MultiScaleArgs;
+use super::tile::rows_for;
 use super::tileset::TileSetOpts;
 use wangfab::density::{InputValues, LoadOptions, Mapping, RangeMode, density_map, load_field};
 use wangfab::export::{Staged, SweepPoint, write_sweep_plot};
@@ -53,9 +54,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--cols and --rows must be at least 1");
     }
     let field = load_field(&args.image, LoadOptions { values: args.values })?;
-    let rows = args
-        .rows
-        .unwrap_or_else(|| ((args.cols as f64 * field.height as f64 / field.width as f64).round() as usize).max(1));
+    let rows = args.rows.unwrap_or_else(|| rows_for(args.cols, field.width, field.height));
     let opts = args.multiscale.options(&args.tileset, psis[0], args.cols, rows)?;
     let set = args.tileset.load_or_build()?;
     let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };

@@ -56,7 +56,7 @@ pub struct TileArgs {
 }
 
 /// Rows for `cols` columns that keep the input's aspect ratio.
-fn rows_for(cols: usize, width: usize, height: usize) -> usize {
+pub fn rows_for(cols: usize, width: usize, height: usize) -> usize {
     ((cols as f64 * height as f64 / width as f64).round() as usize).max(1)
 }
 

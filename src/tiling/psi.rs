@@ -56,44 +56,25 @@ pub fn search_psi(
         PsiTarget::Error(e) => t.plan.stats.mean_error <= e,
     };
     let at = |psi: f64| tile_at(set, map, mapping, opts, scorer, psi);
-    match target {
-        // Pieces fall as psi grows: find the smallest psi that meets the budget.
-        PsiTarget::Pieces(_) => {
-            let mut best = at(PSI_MAX);
-            if !meets(&best) {
-                return best;
-            }
-            let (mut lo, mut hi) = (0.0, PSI_MAX);
-            for _ in 0..STEPS {
-                let mid = 0.5 * (lo + hi);
-                let t = at(mid);
-                if meets(&t) {
-                    hi = mid;
-                    best = t;
-                } else {
-                    lo = mid;
-                }
-            }
-            best
-        }
-        // Error grows with psi: find the largest psi that keeps it.
-        PsiTarget::Error(_) => {
-            let mut best = at(0.0);
-            if !meets(&best) {
-                return best;
-            }
-            let (mut lo, mut hi) = (0.0, PSI_MAX);
-            for _ in 0..STEPS {
-                let mid = 0.5 * (lo + hi);
-                let t = at(mid);
-                if meets(&t) {
-                    lo = mid;
-                    best = t;
-                } else {
-                    hi = mid;
-                }
-            }
-            best
+    // Pieces fall and the error grows as psi grows: a piece budget is easiest to meet at PSI_MAX
+    // (search down for the smallest psi that meets it), an error bound at 0 (search up).
+    let (mut good, mut bad) = match target {
+        PsiTarget::Pieces(_) => (PSI_MAX, 0.0),
+        PsiTarget::Error(_) => (0.0, PSI_MAX),
+    };
+    let mut best = at(good);
+    if !meets(&best) {
+        return best;
+    }
+    for _ in 0..STEPS {
+        let mid = 0.5 * (good + bad);
+        let t = at(mid);
+        if meets(&t) {
+            good = mid;
+            best = t;
+        } else {
+            bad = mid;
         }
     }
+    best
 }
