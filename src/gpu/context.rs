@@ -17,7 +17,7 @@ pub struct GpuContext {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     modules: Mutex<HashMap<&'static str, wgpu::ShaderModule>>,
-    pipelines: Mutex<HashMap<(&'static str, &'static str, u32), wgpu::ComputePipeline>>,
+    pipelines: Mutex<HashMap<(&'static str, &'static str, Vec<u32>), wgpu::ComputePipeline>>,
     /// Serialises jobs: wgpu's error scopes are per thread, and one job at a time keeps each
     /// scope's errors its own.
     job: Mutex<()>,
@@ -113,17 +113,18 @@ impl GpuContext {
         }
     }
 
-    /// The compute pipeline of `entry` in `shader`, with the pipeline-overridable constant `K`
-    /// set to `k` when the shader declares it; built on first use, and cached once it is valid.
+    /// The compute pipeline of `entry` in `shader`, with its pipeline-overridable constants set to
+    /// `constants`; built on first use, and cached once it is valid.
     pub fn pipeline(
         &self,
         shader: &'static str,
         source: &'static str,
         entry: &'static str,
-        k: u32,
+        constants: &[(&'static str, u32)],
     ) -> Result<wgpu::ComputePipeline, Error> {
         let mut pipelines = lock(&self.pipelines);
-        if let Some(p) = pipelines.get(&(shader, entry, k)) {
+        let key = (shader, entry, constants.iter().map(|c| c.1).collect::<Vec<_>>());
+        if let Some(p) = pipelines.get(&key) {
             return Ok(p.clone());
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -136,14 +137,14 @@ impl GpuContext {
                 })
             })
             .clone();
-        let constants = [("K", k as f64)];
+        let constants: Vec<(&str, f64)> = constants.iter().map(|&(name, v)| (name, v as f64)).collect();
         let p = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(entry),
             layout: None,
             module: &module,
             entry_point: Some(entry),
             compilation_options: wgpu::PipelineCompilationOptions {
-                constants: if source.contains("override K") { &constants } else { &[] },
+                constants: &constants,
                 zero_initialize_workgroup_memory: true,
             },
             cache: None,
@@ -151,7 +152,7 @@ impl GpuContext {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(self.fail(e));
         }
-        pipelines.insert((shader, entry, k), p.clone());
+        pipelines.insert(key, p.clone());
         Ok(p)
     }
 

@@ -126,7 +126,7 @@ impl GpuScorer {
         let limit = uniform_limit(k, params.gradient_threshold);
         self.gpu.job(|gpu| {
             let entry = if table { "errors" } else { "rank" };
-            let pipeline = gpu.pipeline("match_error", SHADER, entry, k as u32)?;
+            let pipeline = gpu.pipeline("match_error", SHADER, entry, &[("K", k as u32)])?;
             let biggest = rects.iter().map(|r| r.across * r.down).max().unwrap_or(0) as u64;
             let cells_buf = gpu.buffer(
                 "cells",

@@ -124,7 +124,7 @@ impl Coverage for GpuRasterizer {
         }
         let mut out = Vec::with_capacity(outlines.len() * k * k);
         gpu.job(|gpu| {
-            let pipeline = gpu.pipeline("rasterize", SHADER, "coverage", 0)?;
+            let pipeline = gpu.pipeline("rasterize", SHADER, "coverage", &[])?;
             for &(from, to) in &chunks {
                 let batch = &outlines[from..to];
                 let mut segs: Vec<[f32; 4]> = Vec::new();

@@ -161,7 +161,7 @@ impl<'a> GpuHalftone<'a> {
             )));
         }
         gpu.job(|_| {
-            let pipeline = gpu.pipeline("render", SHADER, "strip", 0)?;
+            let pipeline = gpu.pipeline("render", SHADER, "strip", &[])?;
             let uniform = gpu.uniform("render params", &RenderParams::zeroed());
             let cells =
                 gpu.buffer("cells", cell_bytes as u64, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
