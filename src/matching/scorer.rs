@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::error::{GRADIENT, MAX_K, UNIFORM, gradients, is_uniform, patch_error, quantise};
+use super::error::{GRADIENT, LEVELS, MAX_K, UNIFORM, gradients, is_uniform, quantise};
 use crate::density::DensityMap;
 
 /// A density map quantised for scoring (see [`super::error`]).
@@ -117,23 +117,83 @@ impl Scorer for CpuScorer {
         format!("CPU (rayon, {} threads)", rayon::current_num_threads())
     }
 
+    /// Candidate-major evaluation of Eq. 1 ([`patch_error`](super::error::patch_error) rearranged): the candidates' cells
+    /// and gradients are transposed once so that, per superpixel, the sums, maxima and gradient
+    /// sums of all candidates accumulate in loops over candidates that the compiler vectorises.
     fn rank(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams) -> Ranking {
         let k = cands.k;
         assert!((1..=MAX_K).contains(&k), "tile side {k} outside 1..={MAX_K}");
         let (across, down) = (map.cols / k, map.rows / k);
         let keep = params.keep.max(1);
-        let tile_grads: Vec<Vec<u32>> = (0..cands.len()).map(|c| gradients(cands.tile(c), k)).collect();
+        let (n, cells, inner) = (cands.len(), k * k, (k - 1) * (k - 1));
+        let mut cand_t = vec![0i32; cells * n];
+        let mut grad_t = vec![0i32; inner * n];
+        for c in 0..n {
+            for (cell, &d) in cands.tile(c).iter().enumerate() {
+                cand_t[cell * n + c] = d as i32;
+            }
+            for (g, &v) in gradients(cands.tile(c), k).iter().enumerate() {
+                grad_t[g * n + c] = v as i32;
+            }
+        }
+        let narrow = cells * LEVELS as usize <= u16::MAX as usize;
+        let cand_16: Vec<u16> = if narrow { cand_t.iter().map(|&d| d as u16).collect() } else { Vec::new() };
         let mut entries = vec![(NONE, NONE); across * down * keep];
         if across > 0 {
             entries.par_chunks_mut(across * keep).enumerate().for_each(|(j, row)| {
-                let mut patch = Vec::with_capacity(k * k);
+                let mut patch = Vec::with_capacity(cells);
+                let (mut sum, mut max, mut grad) = (vec![0u32; n], vec![0u32; n], vec![0u32; n]);
+                let (mut sum16, mut max16) = (vec![0u16; n], vec![0u16; n]);
+                let mut err = vec![0u32; n];
                 for (i, top) in row.chunks_mut(keep).enumerate() {
                     map.patch(i * k, j * k, k, &mut patch);
                     let g = gradients(&patch, k);
                     let w = if k == 1 || is_uniform(&g, k, params.gradient_threshold) { UNIFORM } else { GRADIENT };
-                    for c in 0..cands.len() {
-                        let e = patch_error(&patch, &g, cands.tile(c), &tile_grads[c], k, w);
-                        insert_ranked(top, (e, c as u32));
+                    sum.fill(0);
+                    max.fill(0);
+                    grad.fill(0);
+                    if narrow {
+                        // Up to 16 cells: sums of 12-bit differences fit in 16 bits, twice the lanes.
+                        sum16.fill(0);
+                        max16.fill(0);
+                        for (cell, &t) in patch.iter().enumerate() {
+                            for ((s, m), &d) in sum16.iter_mut().zip(max16.iter_mut()).zip(&cand_16[cell * n..][..n]) {
+                                let e = t.abs_diff(d);
+                                *s += e;
+                                *m = (*m).max(e);
+                            }
+                        }
+                        sum.iter_mut().zip(&sum16).for_each(|(a, &b)| *a = b as u32);
+                        max.iter_mut().zip(&max16).for_each(|(a, &b)| *a = b as u32);
+                    } else {
+                        for (cell, &t) in patch.iter().enumerate() {
+                            let t = t as i32;
+                            for ((s, m), &d) in sum.iter_mut().zip(max.iter_mut()).zip(&cand_t[cell * n..][..n]) {
+                                let e = (t - d).unsigned_abs();
+                                *s += e;
+                                *m = (*m).max(e);
+                            }
+                        }
+                    }
+                    for (gi, &tg) in g.iter().enumerate() {
+                        for (acc, &d) in grad.iter_mut().zip(&grad_t[gi * n..][..n]) {
+                            *acc += (tg as i32 - d).unsigned_abs();
+                        }
+                    }
+                    let (cells, inner) = (cells as u32, inner as u32);
+                    if k == 1 {
+                        err.copy_from_slice(&sum);
+                    } else {
+                        for c in 0..n {
+                            err[c] = w.alpha * sum[c] * 2 * inner
+                                + w.beta * max[c] * 2 * cells * inner
+                                + w.gamma * grad[c] * cells;
+                        }
+                    }
+                    for (c, &e) in err.iter().enumerate() {
+                        if e <= top[keep - 1].0 {
+                            insert_ranked(top, (e, c as u32));
+                        }
                     }
                 }
             });
@@ -145,22 +205,29 @@ impl Scorer for CpuScorer {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::matching::error::patch_error;
 
+    /// The candidate-major ranking equals a full sort of [`patch_error`] for every superpixel.
     #[test]
     fn ranking_matches_a_full_sort() {
-        let map = QuantisedMap { cols: 9, rows: 6, q: (0..54).map(|i| ((i * 977) % 4096) as u16).collect() };
-        let cands = Candidates { k: 3, density: (0..9 * 40).map(|i| ((i * 131) % 4096) as u16).collect() };
-        let params = ScoreParams { keep: 5, ..ScoreParams::default() };
-        let r = CpuScorer.rank(&map, &cands, &params);
-        assert_eq!((r.across, r.down), (3, 2));
-        let mut patch = Vec::new();
-        map.patch(3, 3, 3, &mut patch);
-        let g = gradients(&patch, 3);
-        let w = if is_uniform(&g, 3, params.gradient_threshold) { UNIFORM } else { GRADIENT };
-        let mut all: Vec<(u32, u32)> = (0..40)
-            .map(|c| (patch_error(&patch, &g, cands.tile(c), &gradients(cands.tile(c), 3), 3, w), c as u32))
-            .collect();
-        all.sort();
-        assert_eq!(r.of(1, 1).collect::<Vec<_>>(), all[..5].to_vec());
+        for k in [1, 2, 3, 4] {
+            let (cols, rows) = (3 * k + k / 2, 2 * k + k / 2);
+            let map = QuantisedMap { cols, rows, q: (0..cols * rows).map(|i| ((i * 977 + k) % 4096) as u16).collect() };
+            let cands = Candidates { k, density: (0..k * k * 40).map(|i| ((i * 131) % 4096) as u16).collect() };
+            let params = ScoreParams { keep: 5, ..ScoreParams::default() };
+            let r = CpuScorer.rank(&map, &cands, &params);
+            assert_eq!((r.across, r.down), (3, 2));
+            let mut patch = Vec::new();
+            for (i, j) in [(0, 0), (1, 0), (2, 0), (0, 1), (1, 1), (2, 1)] {
+                map.patch(i * k, j * k, k, &mut patch);
+                let g = gradients(&patch, k);
+                let w = if k == 1 || is_uniform(&g, k, params.gradient_threshold) { UNIFORM } else { GRADIENT };
+                let mut all: Vec<(u32, u32)> = (0..40)
+                    .map(|c| (patch_error(&patch, &g, cands.tile(c), &gradients(cands.tile(c), k), k, w), c as u32))
+                    .collect();
+                all.sort();
+                assert_eq!(r.of(i, j).collect::<Vec<_>>(), all[..5].to_vec(), "k = {k}, superpixel ({i}, {j})");
+            }
+        }
     }
 }

@@ -29,21 +29,6 @@ impl Raster {
         }
         out
     }
-
-    /// Black fraction of each of the `k x k` sub-cells, row-major (`size` must be a multiple of k).
-    pub fn cell_fractions(&self, k: usize) -> Vec<f64> {
-        let c = self.size / k;
-        let mut out = vec![0.0; k * k];
-        for y in 0..self.size {
-            for x in 0..self.size {
-                if self.black[y * self.size + x] {
-                    out[(y / c) * k + x / c] += 1.0;
-                }
-            }
-        }
-        out.iter_mut().for_each(|v| *v /= (c * c) as f64);
-        out
-    }
 }
 
 /// Rasterises `outline` (unit square) onto `size x size` pixels by even-odd scanline filling.

@@ -1,8 +1,5 @@
 //! The colours of all unit edges of a `cols x rows` grid, border edges included.
 
-use crate::density::DensityMap;
-use crate::tileset::TileSet;
-
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct EdgeGrid {
     pub cols: usize,
@@ -23,19 +20,5 @@ impl EdgeGrid {
     pub fn tuple(&self, c: usize, r: usize) -> [u8; 4] {
         let vr = r * (self.cols + 1) + c;
         [self.h[r * self.cols + c], self.v[vr + 1], self.h[(r + 1) * self.cols + c], self.v[vr]]
-    }
-
-    /// Sum over cells of |target - density of the tile the edges select|.
-    pub fn total_error(&self, set: &TileSet, map: &DensityMap) -> f64 {
-        let n = set.colors();
-        let mut sum = 0.0;
-        for r in 0..self.rows {
-            for c in 0..self.cols {
-                let t = self.tuple(c, r);
-                let i = t.iter().fold(0, |acc, &x| acc * n + x as usize);
-                sum += (map.at(c, r) as f64 - set.tuple_density(i)).abs();
-            }
-        }
-        sum
     }
 }
