@@ -111,7 +111,7 @@ fn a_density_field_in_npy_is_tiled() {
     // A 2 x 3 little-endian f4 array, as numpy.save writes it.
     let header = "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3), }";
     let mut h = header.to_string();
-    while (10 + h.len() + 1) % 64 != 0 {
+    while !(10 + h.len() + 1).is_multiple_of(64) {
         h.push(' ');
     }
     h.push('\n');

@@ -42,7 +42,7 @@ fn parse_range(s: &str) -> anyhow::Result<Vec<f64>> {
     let [a, b, n] = parts[..] else { return Err(bad()) };
     let (a, b): (f64, f64) = (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
     let n: usize = n.parse().map_err(|_| bad())?;
-    if !(a.is_finite() && b.is_finite() && 0.0 <= a && a <= b && b <= 1.0 && n >= 2 && n <= 1000) {
+    if !(a.is_finite() && b.is_finite() && 0.0 <= a && a <= b && b <= 1.0 && (2..=1000).contains(&n)) {
         return Err(bad());
     }
     Ok((0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect())

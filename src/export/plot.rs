@@ -25,8 +25,9 @@ fn draw(points: &[SweepPoint], buf: &mut [u8]) -> Result<(), Box<dyn std::error:
     root.fill(&WHITE)?;
     let (left, right) = root.split_horizontally(SIZE.0 / 2);
     let max_err = points.iter().map(|p| p.mean_error * 100.0).fold(0.0, f64::max) * 1.1 + 0.1;
-    let panels: [(&DrawingArea<_, _>, &str, fn(&SweepPoint) -> usize); 2] =
-        [(&left, "pieces", |p| p.pieces), (&right, "tile types", |p| p.types)];
+    let x_of_pieces: fn(&SweepPoint) -> usize = |p| p.pieces;
+    let x_of_types: fn(&SweepPoint) -> usize = |p| p.types;
+    let panels = [(&left, "pieces", x_of_pieces), (&right, "tile types", x_of_types)];
     for (area, label, x_of) in panels {
         let max_x = points.iter().map(x_of).max().unwrap_or(1) as f64 * 1.05 + 1.0;
         let min_x = points.iter().map(x_of).min().unwrap_or(0) as f64 * 0.95;

@@ -9,6 +9,9 @@ use wgpu::util::DeviceExt;
 
 use crate::Error;
 
+/// A pipeline's key: shader, entry point and its override constants.
+type PipelineKey = (&'static str, &'static str, Vec<u32>);
+
 /// The shared device. Obtain it with [`GpuContext::get`].
 pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
@@ -17,7 +20,7 @@ pub struct GpuContext {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     modules: Mutex<HashMap<&'static str, wgpu::ShaderModule>>,
-    pipelines: Mutex<HashMap<(&'static str, &'static str, Vec<u32>), wgpu::ComputePipeline>>,
+    pipelines: Mutex<HashMap<PipelineKey, wgpu::ComputePipeline>>,
     /// Serialises jobs: wgpu's error scopes are per thread, and one job at a time keeps each
     /// scope's errors its own.
     job: Mutex<()>,

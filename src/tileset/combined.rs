@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::generate::{Generator, Request, generate, is_consistent};
+use super::generate::{Generated, Generator, Request, generate, is_consistent};
 use super::{BoundaryClasses, TileSet, rotate_cw};
 use crate::matching::assign;
 use crate::matching::error::{GRADIENT, UNIFORM, Weights};
@@ -38,19 +38,12 @@ pub struct CombinedTile {
 }
 
 impl CombinedTile {
-    /// Builds a tile from a generated colouring, taking each cell's density from the RES.
-    pub fn new(
-        set: &TileSet,
-        id: String,
-        k: usize,
-        sides: [u8; 4],
-        cells: Vec<[u8; 4]>,
-        origin: Origin,
-        patch: Vec<f64>,
-        error: f64,
-    ) -> Self {
-        let density = cells.iter().map(|&t| set.tuple_density(set.classes.index(t))).collect();
-        CombinedTile { id, k, sides, cells, density, origin, patch, error }
+    /// Builds a tile from a colouring generated for `patch`, taking each cell's density from
+    /// the RES.
+    pub fn new(set: &TileSet, id: String, origin: Origin, sides: [u8; 4], patch: Vec<f64>, g: Generated) -> Self {
+        let k = (patch.len() as f64).sqrt().round() as usize;
+        let density = g.cells.iter().map(|&t| set.tuple_density(set.classes.index(t))).collect();
+        CombinedTile { id, k, sides, cells: g.cells, density, origin, patch, error: g.error }
     }
 
     /// Cell tuples after one clockwise quarter turn: cell (i, j) of the result is cell
@@ -132,36 +125,46 @@ pub fn replicated_slots(classes: usize) -> Vec<usize> {
     counts.iter().enumerate().flat_map(|(p, &n)| std::iter::repeat_n(p, n)).collect()
 }
 
-/// Generates, for every boundary class and every patch, a tile; then assigns patches (replicated
-/// to one slot per class) to classes by the Hungarian algorithm on the Eq. 1 errors. `weights`
-/// is the weight set of each patch. Returns one tile per class that got a slot (every class when
-/// there are at least as many slots as classes); `ids` names the tiles by class index.
+/// Density patches of side k to match to the boundary classes (section 4.3.3).
+pub struct PatchSet<'a> {
+    pub k: usize,
+    pub patches: &'a [Vec<f64>],
+    /// The weight set of each patch.
+    pub weights: &'a [Weights],
+    /// One patch index per slot (patches replicated; fewer slots than classes leave classes out).
+    pub slots: &'a [usize],
+}
+
+/// Generates, for every boundary class and every patch, a tile; then assigns the slots to classes
+/// by the Hungarian algorithm on the Eq. 1 errors. Returns one tile per class that got a slot
+/// (every class when there are at least as many slots as classes); `ids` names the tiles by class.
 pub fn match_patches(
     set: &TileSet,
-    k: usize,
-    patches: &[Vec<f64>],
-    slots: &[usize],
-    weights: &[Weights],
+    job: &PatchSet,
     generator: Generator,
     seed: u64,
     origin: Origin,
     ids: impl Fn(usize) -> String,
 ) -> Vec<CombinedTile> {
+    let PatchSet { k, patches, weights, slots } = *job;
     let classes: &BoundaryClasses = &set.classes;
     let jobs: Vec<(usize, usize)> = (0..classes.len()).flat_map(|c| (0..patches.len()).map(move |p| (c, p))).collect();
-    let generated: Vec<_> = jobs
+    let mut generated: Vec<Option<Generated>> = jobs
         .par_iter()
         .map(|&(c, p)| {
             let req = Request { k, sides: classes.rep(c), patch: &patches[p], weights: weights[p] };
-            generate(set, &req, generator, seed)
+            Some(generate(set, &req, generator, seed))
         })
         .collect();
-    let at = |c: usize, p: usize| &generated[c * patches.len() + p];
+    let error =
+        |g: &[Option<Generated>], c: usize, p: usize| g[c * patches.len() + p].as_ref().map_or(0.0, |g| g.error);
     // Rows: classes; columns: slots (padded with zero-cost dummies when there are fewer slots).
     let n = classes.len().max(slots.len());
     let costs: Vec<Vec<f64>> = (0..n)
         .map(|c| {
-            (0..n).map(|s| if c < classes.len() && s < slots.len() { at(c, slots[s]).error } else { 0.0 }).collect()
+            (0..n)
+                .map(|s| if c < classes.len() && s < slots.len() { error(&generated, c, slots[s]) } else { 0.0 })
+                .collect()
         })
         .collect();
     let assignment = assign(&costs);
@@ -169,8 +172,8 @@ pub fn match_patches(
         .filter(|&c| assignment[c] < slots.len())
         .map(|c| {
             let p = slots[assignment[c]];
-            let g = at(c, p);
-            CombinedTile::new(set, ids(c), k, classes.rep(c), g.cells.clone(), origin, patches[p].clone(), g.error)
+            let g = generated[c * patches.len() + p].take().expect("each (class, patch) is used once");
+            CombinedTile::new(set, ids(c), origin, classes.rep(c), patches[p].clone(), g)
         })
         .collect()
 }
@@ -181,13 +184,23 @@ pub fn build_rcs(set: &TileSet, k: usize, generator: Generator, seed: u64) -> Ve
     let (uniform, ramps) = representative_patches(k);
     let classes = set.classes.len();
     let slots = replicated_slots(classes);
-    let mut tiles = match_patches(set, k, &uniform, &slots, &[UNIFORM; 8], generator, seed, Origin::Rcs, |c| {
-        format!("rcs{k}-{c:02}")
-    });
+    let mut tiles = match_patches(
+        set,
+        &PatchSet { k, patches: &uniform, weights: &[UNIFORM; 8], slots: &slots },
+        generator,
+        seed,
+        Origin::Rcs,
+        |c| format!("rcs{k}-{c:02}"),
+    );
     if !ramps.is_empty() {
-        tiles.extend(match_patches(set, k, &ramps, &slots, &[GRADIENT; 8], generator, seed, Origin::Rcs, |c| {
-            format!("rcs{k}-{:02}", classes + c)
-        }));
+        tiles.extend(match_patches(
+            set,
+            &PatchSet { k, patches: &ramps, weights: &[GRADIENT; 8], slots: &slots },
+            generator,
+            seed,
+            Origin::Rcs,
+            |c| format!("rcs{k}-{:02}", classes + c),
+        ));
     }
     tiles
 }

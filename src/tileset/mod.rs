@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 pub use classes::{BoundaryClasses, class_count, rotate, rotate_cw};
 pub use combined::{
-    CombinedTile, Origin, REPLICATION, build_rcs, match_patches, replicated_slots, representative_patches,
+    CombinedTile, Origin, PatchSet, REPLICATION, build_rcs, match_patches, replicated_slots, representative_patches,
 };
 pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape};
 pub use widths::{reference_density, width_for_density};

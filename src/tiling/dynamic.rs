@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::density::DensityMap;
 use crate::matching::error::{GRADIENT, UNIFORM, gradients, is_uniform, quantise};
 use crate::tileset::generate::Generator;
-use crate::tileset::{CombinedTile, Origin, TileSet, match_patches};
+use crate::tileset::{CombinedTile, Origin, PatchSet, TileSet, match_patches};
 
 const KMEANS_ITERATIONS: usize = 30;
 
@@ -116,8 +116,8 @@ pub fn generate_dynamic(
     let mut counts = vec![0usize; groups];
     for (&(i, j), &g) in left.iter().zip(&assign) {
         counts[g] += 1;
-        for c in 0..k * k {
-            proxies[g][c] += map.at(i * k + c % k, j * k + c / k) as f64;
+        for (c, v) in proxies[g].iter_mut().enumerate() {
+            *v += map.at(i * k + c % k, j * k + c / k) as f64;
         }
     }
     let (proxies, counts): (Vec<Vec<f64>>, Vec<usize>) =
@@ -132,7 +132,12 @@ pub fn generate_dynamic(
         })
         .collect();
     let slots: Vec<usize> = (0..proxies.len()).collect();
-    match_patches(set, k, &proxies, &slots, &weights, p.generator, p.seed, Origin::Dynamic, |c| {
-        format!("dyn{k}-{c:02}")
-    })
+    match_patches(
+        set,
+        &PatchSet { k, patches: &proxies, weights: &weights, slots: &slots },
+        p.generator,
+        p.seed,
+        Origin::Dynamic,
+        |c| format!("dyn{k}-{c:02}"),
+    )
 }

@@ -183,10 +183,13 @@ impl<C: CellCost> Costs<'_, C> {
     }
 }
 
+/// New edges of a strip move: (chain edges, leaf edges).
+type StripEdges = (Vec<u8>, Vec<u8>);
+
 /// Row strip move for row `r`: the vertical edges of the row (a chain) together with the south
 /// edges of its cells (each a leaf hanging off one chain cell, also seen by the cell below),
 /// minimised exactly given every other edge. Returns (new vertical edges, new south edges).
-fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u8>) -> (Vec<u8>, Vec<u8>) {
+fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u8>) -> StripEdges {
     let (cols, rows, n) = (g.cols, g.rows, k.n);
     let mut t = StripTables::new(cols, n);
     for c in 0..cols {
@@ -208,13 +211,7 @@ fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u
 /// Column strip move for the columns `c0 + 2 * lane` (lane < lanes): the horizontal edges of each
 /// column (a chain) with the east edges of its cells (leaves, also seen by the cell to the right).
 /// Returns the new horizontal edges `[(rows + 1) x lanes]` and east edges `[rows x lanes]`.
-fn column_strips<C: CellCost>(
-    k: &Costs<C>,
-    g: &EdgeGrid,
-    c0: usize,
-    lanes: usize,
-    back: &mut Vec<u8>,
-) -> (Vec<u8>, Vec<u8>) {
+fn column_strips<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, c0: usize, lanes: usize, back: &mut Vec<u8>) -> StripEdges {
     let (cols, rows, n) = (g.cols, g.rows, k.n);
     let mut t = StripTables::new(rows * lanes, n);
     for r in 0..rows {
@@ -247,7 +244,7 @@ fn column_strips<C: CellCost>(
 fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid) {
     let (cols, rows) = (g.cols, g.rows);
     for parity in 0..2 {
-        let strips: Vec<(usize, (Vec<u8>, Vec<u8>))> = (parity..rows)
+        let strips: Vec<(usize, StripEdges)> = (parity..rows)
             .step_by(2)
             .filter(|&r| k.active_rows[r] || (r + 1 < rows && k.active_rows[r + 1]))
             .collect::<Vec<_>>()
@@ -261,7 +258,7 @@ fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid) {
     }
     for parity in 0..2 {
         let span = 2 * COLUMN_BLOCK;
-        let blocks: Vec<(usize, usize, (Vec<u8>, Vec<u8>))> = (0..cols.div_ceil(span))
+        let blocks: Vec<(usize, usize, StripEdges)> = (0..cols.div_ceil(span))
             .filter_map(|b| {
                 let c0 = b * span + parity;
                 let lanes = cols.saturating_sub(c0).div_ceil(2).min(COLUMN_BLOCK);
