@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::error::{GRADIENT, LEVELS, MAX_K, UNIFORM, gradients, is_uniform, quantise};
+use super::error::{GRADIENT, LEVELS, MAX_K, UNIFORM, Weights, gradients, is_uniform, quantise};
 use crate::density::DensityMap;
 
 /// A density map quantised for scoring (see [`super::error`]).
@@ -112,85 +112,151 @@ pub fn insert_ranked(top: &mut [(u32, u32)], e: (u32, u32)) {
     top[i] = e;
 }
 
+/// The candidates of a ranking, transposed for candidate-major evaluation of Eq. 1
+/// ([`patch_error`](super::error::patch_error) rearranged): per superpixel, the sums, maxima and
+/// gradient sums of all candidates accumulate in loops over candidates that the compiler
+/// vectorises (16-bit lanes when the sums fit, up to 4 x 4 tiles).
+struct Transposed {
+    k: usize,
+    n: usize,
+    /// Candidate cell densities, `[cell * n + candidate]`, 32-bit and (when `narrow`) 16-bit.
+    cand: Vec<i32>,
+    cand16: Vec<u16>,
+    narrow: bool,
+    /// Candidate gradients (see [`gradients`]), `[inner point * n + candidate]`.
+    grad: Vec<i32>,
+    /// Whether the CPU has AVX2 (checked once; the results are the same integers either way).
+    avx2: bool,
+}
+
+/// Per-thread accumulators of [`Transposed::errors`].
+struct Scratch {
+    sum: Vec<u32>,
+    max: Vec<u32>,
+    grad: Vec<u32>,
+    sum16: Vec<u16>,
+    max16: Vec<u16>,
+    err: Vec<u32>,
+}
+
+impl Transposed {
+    fn new(cands: &Candidates) -> Self {
+        let (k, n) = (cands.k, cands.len());
+        let (cells, inner) = (k * k, (k - 1) * (k - 1));
+        let mut cand = vec![0i32; cells * n];
+        let mut grad = vec![0i32; inner * n];
+        for c in 0..n {
+            for (cell, &d) in cands.tile(c).iter().enumerate() {
+                cand[cell * n + c] = d as i32;
+            }
+            for (g, &v) in gradients(cands.tile(c), k).iter().enumerate() {
+                grad[g * n + c] = v as i32;
+            }
+        }
+        let narrow = cells * LEVELS as usize <= u16::MAX as usize;
+        let cand16 = if narrow { cand.iter().map(|&d| d as u16).collect() } else { Vec::new() };
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        Transposed { k, n, cand, cand16, narrow, grad, avx2 }
+    }
+
+    fn scratch(&self) -> Scratch {
+        let n = self.n;
+        Scratch {
+            sum: vec![0; n],
+            max: vec![0; n],
+            grad: vec![0; n],
+            sum16: vec![0; n],
+            max16: vec![0; n],
+            err: vec![0; n],
+        }
+    }
+
+    /// The integer Eq. 1 error of every candidate against `patch` (gradients `g`) into `s.err`.
+    fn errors(&self, s: &mut Scratch, patch: &[u16], g: &[u32], w: Weights) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: the CPU supports AVX2 (checked in `new`).
+            return unsafe { self.errors_avx2(s, patch, g, w) };
+        }
+        self.errors_any(s, patch, g, w)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn errors_avx2(&self, s: &mut Scratch, patch: &[u16], g: &[u32], w: Weights) {
+        self.errors_any(s, patch, g, w)
+    }
+
+    #[inline(always)]
+    fn errors_any(&self, s: &mut Scratch, patch: &[u16], g: &[u32], w: Weights) {
+        let (k, n) = (self.k, self.n);
+        s.grad.fill(0);
+        if self.narrow {
+            s.sum16.fill(0);
+            s.max16.fill(0);
+            for (cell, &t) in patch.iter().enumerate() {
+                for ((a, m), &d) in s.sum16.iter_mut().zip(s.max16.iter_mut()).zip(&self.cand16[cell * n..][..n]) {
+                    let e = t.abs_diff(d);
+                    *a += e;
+                    *m = (*m).max(e);
+                }
+            }
+            s.sum.iter_mut().zip(&s.sum16).for_each(|(a, &b)| *a = b as u32);
+            s.max.iter_mut().zip(&s.max16).for_each(|(a, &b)| *a = b as u32);
+        } else {
+            s.sum.fill(0);
+            s.max.fill(0);
+            for (cell, &t) in patch.iter().enumerate() {
+                let t = t as i32;
+                for ((a, m), &d) in s.sum.iter_mut().zip(s.max.iter_mut()).zip(&self.cand[cell * n..][..n]) {
+                    let e = (t - d).unsigned_abs();
+                    *a += e;
+                    *m = (*m).max(e);
+                }
+            }
+        }
+        for (gi, &tg) in g.iter().enumerate() {
+            for (acc, &d) in s.grad.iter_mut().zip(&self.grad[gi * n..][..n]) {
+                *acc += (tg as i32 - d).unsigned_abs();
+            }
+        }
+        if k == 1 {
+            s.err.copy_from_slice(&s.sum);
+            return;
+        }
+        let (cells, inner) = ((k * k) as u32, ((k - 1) * (k - 1)) as u32);
+        let (a, b, c) = (w.alpha * 2 * inner, w.beta * 2 * cells * inner, w.gamma * cells);
+        for (((e, &sum), &max), &grad) in s.err.iter_mut().zip(&s.sum).zip(&s.max).zip(&s.grad) {
+            *e = a * sum + b * max + c * grad;
+        }
+    }
+}
+
 impl Scorer for CpuScorer {
     fn name(&self) -> String {
         format!("CPU (rayon, {} threads)", rayon::current_num_threads())
     }
 
-    /// Candidate-major evaluation of Eq. 1 ([`patch_error`](super::error::patch_error) rearranged): the candidates' cells
-    /// and gradients are transposed once so that, per superpixel, the sums, maxima and gradient
-    /// sums of all candidates accumulate in loops over candidates that the compiler vectorises.
     fn rank(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams) -> Ranking {
         let k = cands.k;
         assert!((1..=MAX_K).contains(&k), "tile side {k} outside 1..={MAX_K}");
         let (across, down) = (map.cols / k, map.rows / k);
         let keep = params.keep.max(1);
-        let (n, cells, inner) = (cands.len(), k * k, (k - 1) * (k - 1));
-        let mut cand_t = vec![0i32; cells * n];
-        let mut grad_t = vec![0i32; inner * n];
-        for c in 0..n {
-            for (cell, &d) in cands.tile(c).iter().enumerate() {
-                cand_t[cell * n + c] = d as i32;
-            }
-            for (g, &v) in gradients(cands.tile(c), k).iter().enumerate() {
-                grad_t[g * n + c] = v as i32;
-            }
-        }
-        let narrow = cells * LEVELS as usize <= u16::MAX as usize;
-        let cand_16: Vec<u16> = if narrow { cand_t.iter().map(|&d| d as u16).collect() } else { Vec::new() };
+        let t = Transposed::new(cands);
         let mut entries = vec![(NONE, NONE); across * down * keep];
         if across > 0 {
             entries.par_chunks_mut(across * keep).enumerate().for_each(|(j, row)| {
-                let mut patch = Vec::with_capacity(cells);
-                let (mut sum, mut max, mut grad) = (vec![0u32; n], vec![0u32; n], vec![0u32; n]);
-                let (mut sum16, mut max16) = (vec![0u16; n], vec![0u16; n]);
-                let mut err = vec![0u32; n];
+                let mut patch = Vec::with_capacity(k * k);
+                let mut s = t.scratch();
                 for (i, top) in row.chunks_mut(keep).enumerate() {
                     map.patch(i * k, j * k, k, &mut patch);
                     let g = gradients(&patch, k);
                     let w = if k == 1 || is_uniform(&g, k, params.gradient_threshold) { UNIFORM } else { GRADIENT };
-                    sum.fill(0);
-                    max.fill(0);
-                    grad.fill(0);
-                    if narrow {
-                        // Up to 16 cells: sums of 12-bit differences fit in 16 bits, twice the lanes.
-                        sum16.fill(0);
-                        max16.fill(0);
-                        for (cell, &t) in patch.iter().enumerate() {
-                            for ((s, m), &d) in sum16.iter_mut().zip(max16.iter_mut()).zip(&cand_16[cell * n..][..n]) {
-                                let e = t.abs_diff(d);
-                                *s += e;
-                                *m = (*m).max(e);
-                            }
-                        }
-                        sum.iter_mut().zip(&sum16).for_each(|(a, &b)| *a = b as u32);
-                        max.iter_mut().zip(&max16).for_each(|(a, &b)| *a = b as u32);
-                    } else {
-                        for (cell, &t) in patch.iter().enumerate() {
-                            let t = t as i32;
-                            for ((s, m), &d) in sum.iter_mut().zip(max.iter_mut()).zip(&cand_t[cell * n..][..n]) {
-                                let e = (t - d).unsigned_abs();
-                                *s += e;
-                                *m = (*m).max(e);
-                            }
-                        }
-                    }
-                    for (gi, &tg) in g.iter().enumerate() {
-                        for (acc, &d) in grad.iter_mut().zip(&grad_t[gi * n..][..n]) {
-                            *acc += (tg as i32 - d).unsigned_abs();
-                        }
-                    }
-                    let (cells, inner) = (cells as u32, inner as u32);
-                    if k == 1 {
-                        err.copy_from_slice(&sum);
-                    } else {
-                        for c in 0..n {
-                            err[c] = w.alpha * sum[c] * 2 * inner
-                                + w.beta * max[c] * 2 * cells * inner
-                                + w.gamma * grad[c] * cells;
-                        }
-                    }
-                    for (c, &e) in err.iter().enumerate() {
+                    t.errors(&mut s, &patch, &g, w);
+                    for (c, &e) in s.err.iter().enumerate() {
                         if e <= top[keep - 1].0 {
                             insert_ranked(top, (e, c as u32));
                         }
