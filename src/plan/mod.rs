@@ -19,7 +19,7 @@ pub use stats::{cell_densities, compute_stats};
 pub use validate::validate;
 
 use crate::density::Mapping;
-use crate::tile::Shape;
+use crate::tile::{Shape, rotate_square};
 
 pub const FORMAT: &str = "wangfab-plan/1";
 
@@ -104,17 +104,7 @@ pub struct Part {
 impl TileType {
     /// Cell densities after `r` clockwise quarter turns.
     pub fn rotated_density(&self, r: u8) -> Vec<f64> {
-        let k = self.size;
-        let mut d = self.density.clone();
-        for _ in 0..r % 4 {
-            let prev = d.clone();
-            for i in 0..k {
-                for j in 0..k {
-                    d[i * k + j] = prev[(k - 1 - j) * k + i];
-                }
-            }
-        }
-        d
+        rotate_square(&self.density, self.size, r)
     }
 }
 

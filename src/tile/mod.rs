@@ -23,3 +23,18 @@ pub const NORTH: usize = 0;
 pub const EAST: usize = 1;
 pub const SOUTH: usize = 2;
 pub const WEST: usize = 3;
+
+/// A `k x k` row-major square turned by `r` clockwise quarter turns: per turn,
+/// `new[i][j] = old[k-1-j][i]` (the plan's rotation convention for densities, pixels and parts).
+pub fn rotate_square<T: Copy>(v: &[T], k: usize, r: u8) -> Vec<T> {
+    let mut out = v.to_vec();
+    for _ in 0..r % 4 {
+        let prev = out.clone();
+        for i in 0..k {
+            for j in 0..k {
+                out[i * k + j] = prev[(k - 1 - j) * k + i];
+            }
+        }
+    }
+    out
+}

@@ -17,17 +17,7 @@ impl Raster {
     /// The mask turned by `r` clockwise quarter turns: `new[y][x] = old[size-1-x][y]` per turn,
     /// the pixel form of the plan's `d'[i][j] = d[k-1-j][i]`.
     pub fn rotated(&self, r: u8) -> Raster {
-        let n = self.size;
-        let mut out = self.clone();
-        for _ in 0..r % 4 {
-            let prev = out.black.clone();
-            for y in 0..n {
-                for x in 0..n {
-                    out.black[y * n + x] = prev[(n - 1 - x) * n + y];
-                }
-            }
-        }
-        out
+        Raster { size: self.size, black: super::rotate_square(&self.black, self.size, r) }
     }
 }
 

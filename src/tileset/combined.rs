@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::generate::{Generated, Generator, Request, generate, is_consistent};
-use super::{BoundaryClasses, TileSet, rotate_cw};
+use super::{BoundaryClasses, TileSet};
 use crate::matching::assign;
 use crate::matching::error::{GRADIENT, UNIFORM, Weights};
 
@@ -44,22 +44,6 @@ impl CombinedTile {
         let k = (patch.len() as f64).sqrt().round() as usize;
         let density = g.cells.iter().map(|&t| set.tuple_density(set.classes.index(t))).collect();
         CombinedTile { id, k, sides, cells: g.cells, density, origin, patch, error: g.error }
-    }
-
-    /// Cell tuples after one clockwise quarter turn: cell (i, j) of the result is cell
-    /// (k-1-j, i) of the original, its tuple turned too.
-    pub fn rotated_cells(&self, r: u8) -> Vec<[u8; 4]> {
-        let k = self.k;
-        let mut cells = self.cells.clone();
-        for _ in 0..r % 4 {
-            let prev = cells.clone();
-            for i in 0..k {
-                for j in 0..k {
-                    cells[i * k + j] = rotate_cw(prev[(k - 1 - j) * k + i]);
-                }
-            }
-        }
-        cells
     }
 
     /// Checks that the tile is a valid Wang tile made of RES tiles: internal edges match, the

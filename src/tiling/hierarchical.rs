@@ -18,6 +18,7 @@ use crate::density::{DensityMap, Mapping};
 use crate::matching::error::{LEVELS, error_scale, gradients, quantise};
 use crate::matching::{Candidates, QuantisedMap, Ranking, ScoreParams, Scorer};
 use crate::plan::{Placement, Plan};
+use crate::tile::rotate_square;
 use crate::tileset::generate::Generator;
 use crate::tileset::{CombinedTile, TileSet, rotate};
 
@@ -162,25 +163,11 @@ fn candidates(tiles: &[CombinedTile], k: usize) -> (Vec<Candidate>, Candidates) 
     for (t, tile) in tiles.iter().enumerate() {
         for r in 0..4u8 {
             meta.push(Candidate { tile: t, rotation: r, sides: rotate(tile.sides, r) });
-            let rotated = rotated_density(&tile.density, k, r);
+            let rotated = rotate_square(&tile.density, k, r);
             density.extend(rotated.iter().map(|&d| quantise(d as f32)));
         }
     }
     (meta, Candidates { k, density })
-}
-
-/// d'[i][j] = d[k-1-j][i] per clockwise quarter turn.
-fn rotated_density(d: &[f64], k: usize, r: u8) -> Vec<f64> {
-    let mut out = d.to_vec();
-    for _ in 0..r {
-        let prev = out.clone();
-        for i in 0..k {
-            for j in 0..k {
-                out[i * k + j] = prev[(k - 1 - j) * k + i];
-            }
-        }
-    }
-    out
 }
 
 /// One level's pass over the superpixels in `visit`; returns those it could not tile.
