@@ -204,8 +204,6 @@ impl Transposed {
                     *m = (*m).max(e);
                 }
             }
-            s.sum.iter_mut().zip(&s.sum16).for_each(|(a, &b)| *a = b as u32);
-            s.max.iter_mut().zip(&s.max16).for_each(|(a, &b)| *a = b as u32);
         } else {
             s.sum.fill(0);
             s.max.fill(0);
@@ -223,14 +221,18 @@ impl Transposed {
                 *acc += (tg as i32 - d).unsigned_abs();
             }
         }
-        if k == 1 {
-            s.err.copy_from_slice(&s.sum);
-            return;
-        }
+        // For k = 1 the error is the sum alone (Eq. 1 reduces to |D - T|).
         let (cells, inner) = ((k * k) as u32, ((k - 1) * (k - 1)) as u32);
-        let (a, b, c) = (w.alpha * 2 * inner, w.beta * 2 * cells * inner, w.gamma * cells);
-        for (((e, &sum), &max), &grad) in s.err.iter_mut().zip(&s.sum).zip(&s.max).zip(&s.grad) {
-            *e = a * sum + b * max + c * grad;
+        let (a, b, c) =
+            if k == 1 { (1, 0, 0) } else { (w.alpha * 2 * inner, w.beta * 2 * cells * inner, w.gamma * cells) };
+        if self.narrow {
+            for (((e, &sum), &max), &grad) in s.err.iter_mut().zip(&s.sum16).zip(&s.max16).zip(&s.grad) {
+                *e = a * sum as u32 + b * max as u32 + c * grad;
+            }
+        } else {
+            for (((e, &sum), &max), &grad) in s.err.iter_mut().zip(&s.sum).zip(&s.max).zip(&s.grad) {
+                *e = a * sum + b * max + c * grad;
+            }
         }
     }
 }
@@ -256,9 +258,16 @@ impl Scorer for CpuScorer {
                     let g = gradients(&patch, k);
                     let w = if k == 1 || is_uniform(&g, k, params.gradient_threshold) { UNIFORM } else { GRADIENT };
                     t.errors(&mut s, &patch, &g, w);
-                    for (c, &e) in s.err.iter().enumerate() {
-                        if e <= top[keep - 1].0 {
-                            insert_ranked(top, (e, c as u32));
+                    // Most candidates lose to the current last entry: skip whole chunks whose
+                    // least error cannot enter (a vectorised minimum) before looking closer.
+                    for (chunk, errs) in s.err.chunks(16).enumerate() {
+                        if errs.iter().copied().min().unwrap_or(NONE) > top[keep - 1].0 {
+                            continue;
+                        }
+                        for (c, &e) in errs.iter().enumerate() {
+                            if e <= top[keep - 1].0 {
+                                insert_ranked(top, (e, (chunk * 16 + c) as u32));
+                            }
                         }
                     }
                 }
