@@ -61,13 +61,17 @@ fn matching(c: &mut Criterion) {
         let map = QuantisedMap { cols: side, rows: side, q: (0..side * side).map(|_| (u() * 4096.0) as u16).collect() };
         for k in [1usize, 2, 4] {
             let superpixels = (side / k) * (side / k);
+            // The CPU ranks the 192 candidates (48 types x 4 rotations) at every size;
+            // lavapipe, 10-20x slower, gets fewer on large maps to keep a run short.
+            let cpu_cands = Candidates { k, density: (0..192 * k * k).map(|_| (u() * 4096.0) as u16).collect() };
+            g.throughput(Throughput::Elements((superpixels * 192) as u64));
+            g.bench_with_input(BenchmarkId::new("cpu", format!("{side}^2 k={k} n=192")), &(), |b, _| {
+                b.iter(|| CpuScorer.rank(&map, &cpu_cands, &params))
+            });
             let n = ((1usize << 25) / superpixels).clamp(8, 192);
             let cands = Candidates { k, density: (0..n * k * k).map(|_| (u() * 4096.0) as u16).collect() };
             g.throughput(Throughput::Elements((superpixels * n) as u64));
             let id = format!("{side}^2 k={k} n={n}");
-            g.bench_with_input(BenchmarkId::new("cpu", &id), &(), |b, _| {
-                b.iter(|| CpuScorer.rank(&map, &cands, &params))
-            });
             if let Some(s) = &gpu {
                 g.bench_with_input(BenchmarkId::new("gpu", &id), &(), |b, _| {
                     b.iter(|| s.try_rank(&map, &cands, &params).unwrap())

@@ -46,7 +46,17 @@ pub fn gradient2(p: &[u16], k: usize, i: usize, j: usize) -> u32 {
 
 /// The (k-1)^2 values of [`gradient2`], row-major.
 pub fn gradients(p: &[u16], k: usize) -> Vec<u32> {
-    (0..k.saturating_sub(1)).flat_map(|i| (0..k - 1).map(move |j| gradient2(p, k, i, j))).collect()
+    let mut out = Vec::with_capacity(k.saturating_sub(1).pow(2));
+    gradients_into(p, k, &mut out);
+    out
+}
+
+/// [`gradients`] into a reused buffer.
+pub fn gradients_into(p: &[u16], k: usize, out: &mut Vec<u32>) {
+    out.clear();
+    for i in 0..k.saturating_sub(1) {
+        out.extend((0..k - 1).map(|j| gradient2(p, k, i, j)));
+    }
 }
 
 /// The integer that [`patch_error`] returns for an error of 1.0 in density.

@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::error::{GRADIENT, LEVELS, MAX_K, UNIFORM, Weights, gradients, is_uniform, quantise};
+use super::error::{GRADIENT, LEVELS, MAX_K, UNIFORM, Weights, gradients, gradients_into, is_uniform, quantise};
 use crate::density::DensityMap;
 
 /// A density map quantised for scoring (see [`super::error`]).
@@ -252,10 +252,11 @@ impl Scorer for CpuScorer {
         if across > 0 {
             entries.par_chunks_mut(across * keep).enumerate().for_each(|(j, row)| {
                 let mut patch = Vec::with_capacity(k * k);
+                let mut g = Vec::with_capacity(k * k);
                 let mut s = t.scratch();
                 for (i, top) in row.chunks_mut(keep).enumerate() {
                     map.patch(i * k, j * k, k, &mut patch);
-                    let g = gradients(&patch, k);
+                    gradients_into(&patch, k, &mut g);
                     let w = if k == 1 || is_uniform(&g, k, params.gradient_threshold) { UNIFORM } else { GRADIENT };
                     t.errors(&mut s, &patch, &g, w);
                     // Most candidates lose to the current last entry: skip whole chunks whose
