@@ -30,8 +30,8 @@ use crate::matching::{CpuScorer, Scorer};
 ///
 /// `Auto` takes a hardware GPU when there is one. On a machine without one it takes the CPU path
 /// for every kernel, because on a 2-core machine `benches/gpu.rs` measured the CPU path faster
-/// than lavapipe (llvmpipe, LLVM 15, 256-bit) for each of them: matching 2.5-6x (e.g. 512^2 cells,
-/// k = 4: 8.5e7 against 1.3e7 evaluations/s), rasterisation 1.4x (4100 against 2900 tiles/s at
+/// than lavapipe (llvmpipe, LLVM 15, 256-bit) for each of them: matching 8-30x (e.g. 512^2 cells,
+/// k = 4: 3.0e8 against 1.3e7 evaluations/s), rasterisation 1.4x (4100 against 2900 tiles/s at
 /// 256 x 256 samples), halftone strips 17x (940 against 56 megapixels/s).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum DeviceChoice {
