@@ -8,6 +8,8 @@
 //! completes: the RES holds every boundary class, so the free unit edges can take any colours;
 //! the `optimize` strategy chooses them with the global optimiser, `paper` with the scanline greedy.
 
+use std::collections::HashMap;
+
 use serde::{Deserialize, Serialize};
 
 use super::dynamic::{DynamicParams, generate_dynamic};
@@ -103,8 +105,7 @@ struct Partial {
     covered: Vec<bool>,
     /// Unit edges fixed by placed tiles ([`FREE`] elsewhere).
     fixed: EdgeGrid,
-    /// (index into the used combined tiles, placement).
-    placements: Vec<(usize, Placement)>,
+    placements: Vec<Placement>,
 }
 
 impl Partial {
@@ -136,7 +137,7 @@ impl Partial {
         (0..4).all(|d| slots[d].iter().all(|&s| matches!(*self.edge(s), e if e == FREE || e == sides[d])))
     }
 
-    fn place(&mut self, x: usize, y: usize, k: usize, sides: [u8; 4], tile: usize, p: Placement) {
+    fn place(&mut self, x: usize, y: usize, k: usize, sides: [u8; 4], p: Placement) {
         let slots = self.side_slots(x, y, k);
         for d in 0..4 {
             for &s in &slots[d] {
@@ -146,7 +147,7 @@ impl Partial {
         for i in 0..k {
             self.covered[(y + i) * self.cols + x..][..k].iter_mut().for_each(|c| *c = true);
         }
-        self.placements.push((tile, p));
+        self.placements.push(p);
     }
 }
 
@@ -177,7 +178,7 @@ fn place_level(
     tiles: &[CombinedTile],
     meta: &[Candidate],
     ranking: &Ranking,
-    used: &mut Vec<CombinedTile>,
+    used: &mut HashMap<String, CombinedTile>,
     k: usize,
     psi_of: &dyn Fn(usize, usize) -> u32,
     visit: &[(usize, usize)],
@@ -185,9 +186,10 @@ fn place_level(
     let mut left = Vec::new();
     for &(i, j) in visit {
         let (x, y) = (i * k, j * k);
+        let psi = psi_of(i, j);
         let fit = ranking
             .of(i, j)
-            .take_while(|&(err, _)| err <= psi_of(i, j))
+            .take_while(|&(err, _)| err <= psi)
             .find(|&(_, c)| partial.fits(x, y, k, meta[c as usize].sides));
         let Some((_, c)) = fit else {
             left.push((i, j));
@@ -195,12 +197,11 @@ fn place_level(
         };
         let m = &meta[c as usize];
         let tile = &tiles[m.tile];
-        let idx = used.iter().position(|u| u.id == tile.id).unwrap_or_else(|| {
-            used.push(tile.clone());
-            used.len() - 1
-        });
+        if !used.contains_key(&tile.id) {
+            used.insert(tile.id.clone(), tile.clone());
+        }
         let p = Placement { type_id: tile.id.clone(), col: x, row: y, rotation: m.rotation };
-        partial.place(x, y, k, m.sides, idx, p);
+        partial.place(x, y, k, m.sides, p);
     }
     left
 }
@@ -244,7 +245,8 @@ pub fn tile_multiscale(
 ) -> (Plan, Vec<LevelReport>) {
     let qmap = QuantisedMap::new(map);
     let mut partial = Partial::new(map.cols, map.rows);
-    let mut used: Vec<CombinedTile> = Vec::new();
+    // The combined tiles placed so far, by id.
+    let mut used: HashMap<String, CombinedTile> = HashMap::new();
     let mut reports = Vec::new();
     let order = if opts.strategy == Strategy::Paper { Order::Raster } else { opts.order };
     for &k in opts.sizes.iter().filter(|&&k| k > 1) {
@@ -277,7 +279,7 @@ pub fn tile_multiscale(
             // Types already used, plus every type the smaller levels could still use.
             let smaller: usize =
                 opts.sizes.iter().filter(|&&s| s < k && s > 1).map(|&s| set.combined_of(s).count()).sum();
-            t.saturating_sub(distinct(&partial) + smaller + set.elementary.len())
+            t.saturating_sub(used.len() + smaller + set.elementary.len())
         });
         let groups = budget.map_or(opts.dynamic, |b| b.min(opts.dynamic));
         if groups > 0 && !left.is_empty() {
@@ -289,8 +291,8 @@ pub fn tile_multiscale(
             };
             let new = generate_dynamic(set, map, k, &left, &params);
             report.dynamic_types = new.len();
-            // The superpixels left failed every old candidate, and placing more tiles only adds
-            // constraints: only the new candidates need ranking.
+            // The superpixels left failed every old candidate in their ranking, and placing more
+            // tiles only adds constraints: only the new candidates need ranking.
             let (meta, cands) = candidates(&new, k);
             let ranking = scorer.rank(&qmap, &cands, &opts.score);
             let before = partial.placements.len();
@@ -309,18 +311,9 @@ pub fn tile_multiscale(
     }
     let elementary = elementary_placements(set, &edges, Some(&constraints.active));
     reports.push(LevelReport { k: 1, placed: elementary.len(), dynamic_types: 0, dynamic_placed: 0 });
-    let mut types: Vec<_> = used.iter().map(|t| combined_type(set, t)).collect();
+    let mut types: Vec<_> = used.values().map(|t| combined_type(set, t)).collect();
     types.sort_by(|a, b| b.size.cmp(&a.size).then(a.id.cmp(&b.id)));
     types.extend(set.elementary.iter().map(elementary_type));
-    let placements =
-        partial.placements.into_iter().map(|(_, p)| p).chain(elementary.into_iter().map(|(_, p)| p)).collect();
+    let placements = partial.placements.into_iter().chain(elementary.into_iter().map(|(_, p)| p)).collect();
     (finish_plan(set, map, mapping, types, placements), reports)
-}
-
-/// Distinct tile types placed so far.
-fn distinct(partial: &Partial) -> usize {
-    let mut ids: Vec<usize> = partial.placements.iter().map(|(t, _)| *t).collect();
-    ids.sort_unstable();
-    ids.dedup();
-    ids.len()
 }
