@@ -6,9 +6,9 @@ use std::process::ExitCode;
 use anyhow::Context;
 
 use super::multiscale::MultiScaleArgs;
-use super::tile::rows_for;
+use super::tile::load_grid;
 use super::tileset::TileSetOpts;
-use wangfab::density::{InputValues, LoadOptions, Mapping, RangeMode, density_map, load_field};
+use wangfab::density::{InputValues, Mapping, RangeMode, density_map};
 use wangfab::export::{Staged, SweepPoint, write_sweep_plot};
 use wangfab::gpu::{DeviceChoice, select_scorer};
 use wangfab::tiling::tile_at;
@@ -50,11 +50,7 @@ fn parse_range(s: &str) -> anyhow::Result<Vec<f64>> {
 
 pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
     let psis = parse_range(&args.psi)?;
-    if args.cols == 0 || args.rows == Some(0) {
-        anyhow::bail!("--cols and --rows must be at least 1");
-    }
-    let field = load_field(&args.image, LoadOptions { values: args.values })?;
-    let rows = args.rows.unwrap_or_else(|| rows_for(args.cols, field.width, field.height));
+    let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows)?;
     let opts = args.multiscale.options(&args.tileset, psis[0], args.cols, rows)?;
     let set = args.tileset.load_or_build()?;
     let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };

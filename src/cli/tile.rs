@@ -9,7 +9,7 @@ use super::multiscale::MultiScaleArgs;
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use super::tileset::TileSetOpts;
-use wangfab::density::{InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
+use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
 use wangfab::gpu::{DeviceChoice, select_scorer};
 use wangfab::plan::validate;
 use wangfab::tiling::{PsiTarget, search_psi, tile_at};
@@ -56,21 +56,33 @@ pub struct TileArgs {
 }
 
 /// Rows for `cols` columns that keep the input's aspect ratio.
-pub fn rows_for(cols: usize, width: usize, height: usize) -> usize {
+fn rows_for(cols: usize, width: usize, height: usize) -> usize {
     ((cols as f64 * height as f64 / width as f64).round() as usize).max(1)
 }
 
-pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
-    if args.cols == 0 || args.rows == Some(0) {
+/// Loads the input and sizes the grid: `--cols`, and `--rows` or the input's aspect ratio, within
+/// the cells this build tiles. Shared by `tile` and `sweep`.
+pub fn load_grid(
+    image: &Path,
+    values: InputValues,
+    cols: usize,
+    rows: Option<usize>,
+) -> anyhow::Result<(Field, usize)> {
+    if cols == 0 || rows == Some(0) {
         anyhow::bail!("--cols and --rows must be at least 1");
     }
+    let field = load_field(image, LoadOptions { values })?;
+    let rows = rows.unwrap_or_else(|| rows_for(cols, field.width, field.height));
+    if cols.saturating_mul(rows) > MAX_CELLS {
+        anyhow::bail!("{cols} x {rows} cells is more than the {MAX_CELLS} this build tiles");
+    }
+    Ok((field, rows))
+}
+
+pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     check_px(args.px)?;
     let mut times = Vec::new();
-    let field = stage(&mut times, "load", || load_field(&args.image, LoadOptions { values: args.values }))?;
-    let rows = args.rows.unwrap_or_else(|| rows_for(args.cols, field.width, field.height));
-    if args.cols.saturating_mul(rows) > MAX_CELLS {
-        anyhow::bail!("{} x {rows} cells is more than the {MAX_CELLS} this build tiles", args.cols);
-    }
+    let (field, rows) = stage(&mut times, "load", || load_grid(&args.image, args.values, args.cols, args.rows))?;
     let opts = args.multiscale.options(&args.tileset, args.psi, args.cols, rows)?;
     let set = stage(&mut times, "tile set", || args.tileset.load_or_build())?;
     let mapping = Mapping { mode: args.range, range: set.params.density_range };
