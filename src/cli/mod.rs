@@ -1,6 +1,7 @@
 //! Subcommands. Each `run` returns the exit code; an `Err` is printed as one line and exits 2.
 
 mod brick;
+mod export;
 mod multiscale;
 mod outputs;
 mod render;
@@ -33,6 +34,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Complete a brick Wang tiling of a board, or prove that none exists.
     Brick(brick::BrickArgs),
+    /// Write a plan's fabrication files: cut files (SVG, DXF, STL), cutting sheets, assembly guide, BOM.
+    Export(export::ExportArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -55,6 +58,7 @@ pub fn main() -> ExitCode {
         Some(Command::Render(args)) => render::run(args),
         Some(Command::Sweep(args)) => sweep::run(args),
         Some(Command::Brick(args)) => brick::run(args),
+        Some(Command::Export(args)) => export::run(args),
         None => tile::run_sample(),
     };
     match result {

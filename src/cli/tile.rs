@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
+use super::export::{ExportOpts, write as write_export};
 use super::multiscale::MultiScaleArgs;
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
@@ -53,6 +54,12 @@ pub struct TileArgs {
     pub multiscale: MultiScaleArgs,
     #[command(flatten)]
     pub tileset: TileSetOpts,
+    /// Also write the fabrication files (cut files, sheets, assembly guide, BOM) into <out>/export,
+    /// with the sizes below.
+    #[arg(long)]
+    pub export: bool,
+    #[command(flatten)]
+    pub fab: ExportOpts,
 }
 
 /// Rows for `cols` columns that keep the input's aspect ratio.
@@ -81,6 +88,9 @@ pub fn load_grid(
 
 pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     check_px(args.px)?;
+    if args.export {
+        args.fab.options()?;
+    }
     let mut times = Vec::new();
     let (field, rows) = stage(&mut times, "load", || load_grid(&args.image, args.values, args.cols, args.rows))?;
     let opts = args.multiscale.options(&args.tileset, args.psi, args.cols, rows)?;
@@ -125,6 +135,9 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         );
     }
     print_summary(&plan, &times, &written);
+    if args.export {
+        return write_export(&plan, &args.out.join("export"), &args.fab);
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -148,6 +161,8 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         range: RangeMode::Linear,
         values: InputValues::Auto,
         tileset: TileSetOpts::default(),
+        export: false,
+        fab: ExportOpts::default(),
     };
     let result = run(args);
     let _ = std::fs::remove_dir_all(&dir);

@@ -1,6 +1,7 @@
 //! Outputs of a plan: the halftone, placement and error images, the sweep plot, and staged
 //! (all-or-nothing) writes.
 
+pub mod fab;
 mod maps;
 mod plot;
 mod render;
