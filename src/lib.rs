@@ -16,6 +16,8 @@ pub mod plan;
 pub mod tile;
 pub mod tileset;
 pub mod tiling;
+#[cfg(feature = "viewer")]
+pub mod viewer;
 
 use std::path::PathBuf;
 

@@ -9,6 +9,8 @@ mod stages;
 mod sweep;
 mod tile;
 mod tileset;
+#[cfg(feature = "viewer")]
+mod view;
 
 use std::process::ExitCode;
 
@@ -36,6 +38,9 @@ enum Command {
     Brick(brick::BrickArgs),
     /// Write a plan's fabrication files: cut files (SVG, DXF, STL), cutting sheets, assembly guide, BOM.
     Export(export::ExportArgs),
+    /// Open the interactive viewer: live tiling, views, zoom, statistics, brick boards, export.
+    #[cfg(feature = "viewer")]
+    View(view::ViewArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -59,6 +64,8 @@ pub fn main() -> ExitCode {
         Some(Command::Sweep(args)) => sweep::run(args),
         Some(Command::Brick(args)) => brick::run(args),
         Some(Command::Export(args)) => export::run(args),
+        #[cfg(feature = "viewer")]
+        Some(Command::View(args)) => view::run(args),
         None => tile::run_sample(),
     };
     match result {

@@ -1,0 +1,525 @@
+//! The viewer's window: open a file, move the parameters and see the halftone change, compare it
+//! with the target, hover a tile, edit brick boards, export.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use egui::{Color32, Rect, Sense, Ui, pos2};
+
+use super::brick::BrickEditor;
+use super::canvas::Canvas;
+use super::export::{write_board_files, write_image, write_plan_files};
+use super::hover::describe;
+use super::params::Params;
+use super::pipeline::{Input, Scene, Times};
+use super::plot::{Sweep, sweep_psis};
+use super::recent::Recent;
+use super::source::{Source, open, plan_target};
+use super::views::{Layout, View};
+use super::worker::{Reply, Worker};
+use super::{plot, stats};
+
+/// How the viewer starts.
+#[derive(Default)]
+pub struct ViewerOptions {
+    /// A file to open at once.
+    pub path: Option<PathBuf>,
+    /// Print one line per frame and per parameter change → halftone displayed.
+    pub log_timing: bool,
+    pub params: Params,
+    /// Where the recent files are kept (None: in memory only).
+    pub recent: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Halftone,
+    Brick,
+}
+
+/// A parameter change that is not on screen yet.
+struct Pending {
+    since: Instant,
+    /// The tiling's own time, once its result arrived.
+    tiling: Option<Duration>,
+}
+
+pub struct Viewer {
+    worker: Worker,
+    pub params: Params,
+    input: Option<Arc<Input>>,
+    /// Columns are the plan's own (a plan's target).
+    cols_fixed: bool,
+    generation: u64,
+    pending: Option<Pending>,
+    pub scene: Option<Arc<Scene>>,
+    scene_id: u64,
+    /// The scene is a low-resolution preview; the full tiling follows.
+    pub preview: bool,
+    times: Times,
+    device: String,
+    pub view: View,
+    pub layout: Layout,
+    canvas: Canvas,
+    /// What the pointer is over.
+    pub hover: Option<String>,
+    /// The last message (an error, a file written).
+    pub status: String,
+    path_field: String,
+    recent: Recent,
+    sweep: Sweep,
+    /// The parameters the current sweep was run with (psi and aim aside).
+    sweep_params: Option<Params>,
+    pub mode: Mode,
+    pub brick: BrickEditor,
+    export_dir: String,
+    screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+    log_timing: bool,
+    frames: u64,
+    last_frame: Option<Instant>,
+}
+
+impl Viewer {
+    pub fn new(options: ViewerOptions) -> Viewer {
+        let mut v = Viewer {
+            worker: Worker::start(),
+            params: options.params,
+            input: None,
+            cols_fixed: false,
+            generation: 0,
+            pending: None,
+            scene: None,
+            scene_id: 0,
+            preview: false,
+            times: Times::new(),
+            device: String::new(),
+            view: View::Halftone,
+            layout: Layout::Single,
+            canvas: Canvas::default(),
+            hover: None,
+            status: String::new(),
+            path_field: String::new(),
+            recent: Recent::at(options.recent),
+            sweep: Sweep::default(),
+            sweep_params: None,
+            mode: Mode::Halftone,
+            brick: BrickEditor::default(),
+            export_dir: "out".into(),
+            screenshot: Arc::default(),
+            log_timing: options.log_timing,
+            frames: 0,
+            last_frame: None,
+        };
+        if let Some(p) = options.path {
+            v.open_path(&p);
+        }
+        v
+    }
+
+    /// Opens an image, density field, plan, tile set or brick board; errors go to the status line.
+    pub fn open_path(&mut self, path: &Path) {
+        self.path_field = path.display().to_string();
+        match open(path) {
+            Err(e) => self.status = e,
+            Ok(source) => {
+                self.recent.add(path);
+                self.status = format!("opened {}", path.display());
+                self.open_source(source);
+            }
+        }
+    }
+
+    pub fn open_source(&mut self, source: Source) {
+        match source {
+            Source::Field(f) => {
+                self.mode = Mode::Halftone;
+                self.cols_fixed = false;
+                self.input = Some(Arc::new(Input::Field(f)));
+                self.submit();
+            }
+            Source::Plan(plan) => {
+                self.mode = Mode::Halftone;
+                let (map, mapping) = plan_target(&plan);
+                self.params.cols = map.cols;
+                self.cols_fixed = true;
+                self.input = Some(Arc::new(Input::Map(map, mapping)));
+                match Scene::new(*plan, None, Vec::new()) {
+                    Ok(scene) => {
+                        // Shown as it is; a parameter change re-tiles its target.
+                        self.generation += 1;
+                        self.pending = None;
+                        self.show(Arc::new(scene), false, Times::new());
+                        self.start_sweep();
+                    }
+                    Err(e) => self.status = e,
+                }
+            }
+            Source::TileSet(set) => {
+                self.worker.set_tileset(Some(set));
+                self.status = "tile set loaded: the next tilings use it".into();
+                self.sweep_params = None;
+                self.submit();
+            }
+            Source::Board(board) => {
+                self.mode = Mode::Brick;
+                self.brick = BrickEditor::open(&board);
+            }
+        }
+    }
+
+    /// Posts a tiling of the current input with the current parameters.
+    pub fn submit(&mut self) {
+        let Some(input) = self.input.clone() else { return };
+        self.generation += 1;
+        self.pending = Some(Pending { since: Instant::now(), tiling: None });
+        self.worker.tile(self.generation, input, self.params.clone());
+        self.start_sweep();
+    }
+
+    /// Restarts the psi sweep when a parameter other than psi changed.
+    fn start_sweep(&mut self) {
+        let Some(input) = self.input.clone() else { return };
+        let key = Params { psi: 0.0, aim: super::params::Aim::Psi, ..self.params.clone() };
+        if self.sweep_params.as_ref() == Some(&key) {
+            return;
+        }
+        self.sweep = Sweep { generation: self.sweep.generation + 1, points: Vec::new(), done: false };
+        self.worker.sweep(self.sweep.generation, input, key.clone(), sweep_psis());
+        self.sweep_params = Some(key);
+    }
+
+    /// Blocks until the latest tiling (not its preview) has arrived and is shown; for tests and
+    /// scripts. Returns false when there is nothing to wait for.
+    pub fn wait_for_tiling(&mut self) -> bool {
+        while self.running() {
+            match self.worker.wait() {
+                Some(r) => self.handle(r),
+                None => return false,
+            }
+        }
+        true
+    }
+
+    /// Whether the latest tiling has not arrived yet.
+    pub fn running(&self) -> bool {
+        self.pending.as_ref().is_some_and(|p| p.tiling.is_none())
+    }
+
+    /// Blocks until the sweep is complete.
+    pub fn wait_for_sweep(&mut self) {
+        while self.sweep_params.is_some() && !self.sweep.done {
+            match self.worker.wait() {
+                Some(r) => self.handle(r),
+                None => return,
+            }
+        }
+    }
+
+    pub fn sweep_points(&self) -> usize {
+        self.sweep.points.len()
+    }
+
+    fn show(&mut self, scene: Arc<Scene>, preview: bool, times: Times) {
+        self.scene = Some(scene);
+        self.scene_id += 1;
+        self.preview = preview;
+        self.times = times;
+        self.canvas.clear();
+    }
+
+    fn handle(&mut self, reply: Reply) {
+        match reply {
+            Reply::Tiled { generation, preview, scene, times, device } if generation == self.generation => {
+                if !preview && let Some(p) = &mut self.pending {
+                    p.tiling = Some(times.iter().map(|t| t.1).sum());
+                }
+                self.device = device;
+                self.show(scene, preview, times);
+                if !preview {
+                    self.status.clear();
+                }
+            }
+            Reply::Failed { generation, why } if generation == self.generation => {
+                self.pending = None;
+                self.status = why;
+            }
+            Reply::SweepPoint { generation, scene } if generation == self.sweep.generation => {
+                self.sweep.points.push(scene);
+                self.sweep.points.sort_by(|a, b| a.psi.partial_cmp(&b.psi).unwrap_or(std::cmp::Ordering::Equal));
+            }
+            Reply::SweepDone { generation } if generation == self.sweep.generation => self.sweep.done = true,
+            // Stale: a newer request superseded it.
+            _ => {}
+        }
+    }
+
+    /// The whole window, one frame.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        let start = Instant::now();
+        let ctx = ui.ctx().clone();
+        self.worker.set_context(&ctx);
+        for r in self.worker.poll() {
+            self.handle(r);
+        }
+        let dropped: Vec<PathBuf> = ctx.input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).collect());
+        if let Some(p) = dropped.first() {
+            self.open_path(p);
+        }
+        self.save_screenshot();
+        let displayed_before = self.scene_id;
+
+        egui::Panel::top("files").show(ui, |ui| self.top_bar(ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::left("controls").default_size(340.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| match self.mode {
+                Mode::Halftone => self.controls(ui),
+                Mode::Brick => self.brick.panel(ui),
+            });
+        });
+        egui::CentralPanel::default().show(ui, |ui| match self.mode {
+            Mode::Halftone => self.central(ui),
+            Mode::Brick => self.brick.canvas(ui),
+        });
+
+        if self.running() {
+            // The progress bar moves while the job runs; its reply wakes the window too.
+            ctx.request_repaint_after(Duration::from_millis(50));
+        }
+        self.log_frame(start, displayed_before);
+    }
+
+    fn log_frame(&mut self, start: Instant, displayed_before: u64) {
+        let now = Instant::now();
+        if self.log_timing {
+            let since = self.last_frame.map_or(0.0, |t| (now - t).as_secs_f64() * 1e3);
+            let render = self
+                .canvas
+                .last_render
+                .take()
+                .map_or(String::new(), |d| format!(", view render {:.2} ms", d.as_secs_f64() * 1e3));
+            println!(
+                "wangfab view: frame {}: ui {:.2} ms, {since:.1} ms since the last frame{render}",
+                self.frames,
+                (now - start).as_secs_f64() * 1e3
+            );
+        }
+        // The full result of the latest change reached the screen in this frame.
+        if self.scene_id != displayed_before
+            && !self.preview
+            && self.pending.as_ref().is_some_and(|p| p.tiling.is_some())
+            && let Some(p) = self.pending.take()
+            && self.log_timing
+        {
+            println!(
+                "wangfab view: change -> displayed {:.1} ms (tiling {:.1} ms)",
+                (now - p.since).as_secs_f64() * 1e3,
+                p.tiling.unwrap_or_default().as_secs_f64() * 1e3
+            );
+        }
+        self.frames += 1;
+        self.last_frame = Some(now);
+    }
+
+    fn top_bar(&mut self, ui: &mut Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let label = ui.label("file");
+            let field =
+                ui.add(egui::TextEdit::singleline(&mut self.path_field).desired_width(320.0)).labelled_by(label.id);
+            let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            if ui.button("Open").clicked() || enter {
+                let p = PathBuf::from(self.path_field.trim());
+                self.open_path(&p);
+            }
+            let mut chosen = None;
+            egui::ComboBox::new("recent", "recent").selected_text("files").show_ui(ui, |ui| {
+                for p in &self.recent.paths {
+                    if ui.selectable_label(false, p.display().to_string()).clicked() {
+                        chosen = Some(p.clone());
+                    }
+                }
+            });
+            if let Some(p) = chosen {
+                self.open_path(&p);
+            }
+            ui.separator();
+            ui.selectable_value(&mut self.mode, Mode::Halftone, "Halftone mode");
+            ui.selectable_value(&mut self.mode, Mode::Brick, "Brick mode");
+            ui.separator();
+            let label = ui.label("export to");
+            ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(120.0)).labelled_by(label.id);
+            if ui.button("Export").on_hover_text("plan.json, halftone.png, placement.png, error.png").clicked() {
+                self.export();
+            }
+            if ui.button("Screenshot").clicked() {
+                let slot = self.screenshot.clone();
+                let repaint = ui.ctx().clone();
+                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Screenshot(egui::ScreenshotCallback::new(
+                    move |image| {
+                        *slot.lock().unwrap_or_else(|e| e.into_inner()) = Some(image);
+                        repaint.request_repaint();
+                    },
+                )));
+            }
+        });
+    }
+
+    fn export(&mut self) {
+        let dir = PathBuf::from(self.export_dir.trim());
+        let written = match self.mode {
+            Mode::Halftone => match &self.scene {
+                Some(scene) => write_plan_files(scene, &dir),
+                None => Err("nothing to export: open an image or a plan first".into()),
+            },
+            Mode::Brick => match &self.brick.answer {
+                super::brick::Answer::Solved(board) => write_board_files(board, &dir),
+                _ => self.brick.board().and_then(|b| write_board_files(&b, &dir)),
+            },
+        };
+        self.status = match written {
+            Ok(files) => {
+                format!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "))
+            }
+            Err(e) => e,
+        };
+    }
+
+    fn save_screenshot(&mut self) {
+        let image = self.screenshot.lock().unwrap_or_else(|e| e.into_inner()).take();
+        if let Some(image) = image {
+            let dest = Path::new(self.export_dir.trim()).join("screenshot.png");
+            let made = std::fs::create_dir_all(Path::new(self.export_dir.trim())).map_err(|e| e.to_string());
+            self.status = match made.and_then(|_| write_image(&image, &dest)) {
+                Ok(()) => format!("wrote {}", dest.display()),
+                Err(e) => format!("{}: {e}", dest.display()),
+            };
+        }
+    }
+
+    fn status_bar(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            if self.running() {
+                let p = &self.worker.progress;
+                let done = p.done.load(std::sync::atomic::Ordering::Relaxed) as f32 / 1000.0;
+                let stage = p.stage.lock().unwrap_or_else(|e| e.into_inner()).clone();
+                ui.add(egui::ProgressBar::new(done.max(0.02)).desired_width(160.0).text(stage));
+            }
+            if self.preview {
+                ui.label("preview (low resolution)");
+            }
+            if let Some(h) = &self.hover {
+                ui.label(h.as_str());
+            } else if !self.status.is_empty() {
+                ui.label(self.status.as_str());
+            } else if let Some(s) = &self.scene {
+                ui.label(stats::summary(s));
+            }
+        });
+    }
+
+    fn controls(&mut self, ui: &mut Ui) {
+        ui.heading("Parameters");
+        if self.params.ui(ui, self.cols_fixed) {
+            self.submit();
+        }
+        ui.separator();
+        ui.heading("Statistics");
+        match &self.scene {
+            Some(scene) => stats::ui(ui, scene, &self.times, &self.device),
+            None => {
+                ui.label("open an image, density map, plan, tile set or brick board");
+            }
+        }
+        ui.separator();
+        ui.heading("Trade-off");
+        if let Some(scene) = plot::ui(ui, &self.sweep, sweep_psis().len()) {
+            if let Some(psi) = scene.psi {
+                self.params.psi = psi;
+                self.params.aim = super::params::Aim::Psi;
+            }
+            // The sweep's tiling is the one these parameters give: shown at once, nothing re-tiled.
+            self.generation += 1;
+            self.pending = None;
+            self.show(scene, false, Times::new());
+        }
+    }
+
+    fn central(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            for v in View::ALL {
+                if ui.selectable_label(self.layout == Layout::Single && self.view == v, v.name()).clicked() {
+                    self.view = v;
+                    self.layout = Layout::Single;
+                }
+            }
+            ui.separator();
+            if ui.selectable_label(self.layout == Layout::SideBySide, "Side by side").clicked() {
+                self.layout = Layout::SideBySide;
+            }
+            let split = matches!(self.layout, Layout::Split(_));
+            if ui.selectable_label(split, "Split").clicked() && !split {
+                self.layout = Layout::Split(0.5);
+            }
+            if let Layout::Split(f) = &mut self.layout {
+                ui.add(egui::Slider::new(f, 0.0..=1.0).show_value(false).text("split"));
+            }
+            if ui.button("Fit").clicked() {
+                self.canvas.fitted = None;
+            }
+        });
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, Sense::click_and_drag());
+        let Some(scene) = self.scene.clone() else {
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "drop an image, a plan, a tile set or a brick board here",
+                egui::FontId::proportional(16.0),
+                Color32::GRAY,
+            );
+            return;
+        };
+        // The rectangles the camera maps into, and which view each shows.
+        let panes: Vec<(Rect, View)> = match self.layout {
+            Layout::Single | Layout::Split(_) => vec![(rect, self.view)],
+            Layout::SideBySide => {
+                let mid = rect.center().x;
+                vec![
+                    (Rect::from_min_max(rect.min, pos2(mid - 2.0, rect.max.y)), View::Target),
+                    (Rect::from_min_max(pos2(mid + 2.0, rect.min.y), rect.max), View::Halftone),
+                ]
+            }
+        };
+        self.canvas.follow_grid(scene.cols(), scene.rows(), panes[0].0.size());
+        let pointer = response.hover_pos();
+        let pane = pointer.and_then(|p| panes.iter().find(|(r, _)| r.contains(p))).map_or(panes[0].0, |(r, _)| *r);
+        self.canvas.camera.handle(ui, &response, pane);
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, Color32::from_gray(60));
+        match self.layout {
+            Layout::Split(f) => {
+                self.canvas.prepare(ui, &scene, self.scene_id, View::Target, rect);
+                self.canvas.prepare(ui, &scene, self.scene_id, View::Halftone, rect);
+                let x = rect.min.x + f * rect.width();
+                self.canvas.paint(ui, View::Target, rect, rect);
+                self.canvas.paint(ui, View::Halftone, rect, Rect::from_min_max(rect.min, pos2(x, rect.max.y)));
+                painter.line_segment([pos2(x, rect.min.y), pos2(x, rect.max.y)], (2.0, Color32::from_rgb(220, 40, 40)));
+            }
+            _ => {
+                for &(r, v) in &panes {
+                    self.canvas.prepare(ui, &scene, self.scene_id, v, r);
+                    self.canvas.paint(ui, v, r, r);
+                }
+            }
+        }
+        self.hover = pointer
+            .and_then(|p| self.canvas.cell_at(pane, p, scene.cols(), scene.rows()))
+            .map(|(c, r)| describe(&scene, c, r));
+    }
+}
+
+impl eframe::App for Viewer {
+    fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
+        Viewer::ui(self, ui);
+    }
+}

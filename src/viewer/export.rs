@@ -1,0 +1,56 @@
+//! Export from the viewer: the plan, the halftone PNG and the diagnostic maps (as `wangfab tile`
+//! writes them, all or nothing), the brick board, and screenshots of the window.
+
+use std::path::{Path, PathBuf};
+
+use egui::ColorImage;
+
+use super::pipeline::Scene;
+use crate::brick::Board;
+use crate::export::{Staged, write_error_map, write_halftone, write_placement_map};
+
+/// Halftone pixels per cell: 32, fewer when the wall would exceed 16384 pixels a side.
+fn halftone_px(scene: &Scene) -> usize {
+    (16384 / scene.cols().max(scene.rows())).clamp(1, 32)
+}
+
+/// Writes plan.json, halftone.png, placement.png and error.png into `dir`; returns what was written.
+pub fn write_plan_files(scene: &Scene, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    let mut staged = Staged::new();
+    let files = ["plan.json", "halftone.png", "placement.png", "error.png"].map(|f| dir.join(f));
+    staged.write(&files[0], scene.plan.to_json().as_bytes()).map_err(|e| e.to_string())?;
+    write_halftone(&scene.tiles, halftone_px(scene), &files[1], &mut staged).map_err(|e| e.to_string())?;
+    write_placement_map(&scene.plan, &files[2], &mut staged).map_err(|e| e.to_string())?;
+    write_error_map(&scene.plan, &files[3], &mut staged).map_err(|e| e.to_string())?;
+    staged.commit().map_err(|e| e.to_string())?;
+    Ok(files.to_vec())
+}
+
+/// Writes the board file and its PNG rendering into `dir`.
+pub fn write_board_files(board: &Board, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    let files = [dir.join("board.json"), dir.join("board.png")];
+    let mut text = Vec::new();
+    crate::brick::io::write_board(board, &mut text).map_err(|e| e.to_string())?;
+    let mut png = Vec::new();
+    let scale = crate::brick::render::min_scale(board.colors()).max(16);
+    crate::brick::render::write_png(board, scale, &mut png).map_err(|e| e.to_string())?;
+    let mut staged = Staged::new();
+    staged.write(&files[0], &text).map_err(|e| e.to_string())?;
+    staged.write(&files[1], &png).map_err(|e| e.to_string())?;
+    staged.commit().map_err(|e| e.to_string())?;
+    Ok(files.to_vec())
+}
+
+/// Writes a screenshot (or any egui image) as an RGBA PNG.
+pub fn write_image(image: &ColorImage, dest: &Path) -> Result<(), String> {
+    let [w, h] = image.size;
+    let rgba: Vec<u8> = image.pixels.iter().flat_map(|p| p.to_array()).collect();
+    let buf = image::RgbaImage::from_raw(w as u32, h as u32, rgba).ok_or("screenshot of no pixels")?;
+    let mut bytes = Vec::new();
+    buf.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png).map_err(|e| e.to_string())?;
+    let mut staged = Staged::new();
+    staged.write(dest, &bytes).map_err(|e| e.to_string())?;
+    staged.commit().map_err(|e| e.to_string())
+}

@@ -1,0 +1,35 @@
+//! `wangfab view`: an egui window over the library (behind the `viewer` cargo feature).
+//!
+//! The window ([`app`]) posts tilings to a job thread ([`worker`]) that keeps tile sets and a
+//! ranking cache ([`cache`]) between runs, so that a psi change re-ranks nothing and shows the new
+//! halftone at once. The canvas ([`canvas`]) renders only the visible cells at screen resolution
+//! ([`raster`]), crisp at every zoom; [`brick`] edits and solves brick boards live.
+
+pub mod app;
+pub mod brick;
+pub mod cache;
+pub mod canvas;
+pub mod export;
+pub mod hover;
+pub mod params;
+pub mod pipeline;
+pub mod plot;
+pub mod raster;
+pub mod recent;
+pub mod source;
+pub mod stats;
+pub mod views;
+pub mod worker;
+
+pub use app::{Mode, Viewer, ViewerOptions};
+
+/// Opens the window and runs until it is closed.
+pub fn run(options: ViewerOptions) -> Result<(), String> {
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default().with_title("wangfab").with_inner_size([1280.0, 800.0]),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    eframe::run_native("wangfab", native, Box::new(|_cc| Ok(Box::new(Viewer::new(options)))))
+        .map_err(|e| format!("cannot open the window: {e}"))
+}

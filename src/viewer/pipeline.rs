@@ -1,0 +1,161 @@
+//! One tiling as the viewer runs it: density map, tile set (built once per sizes and seed),
+//! hierarchical tiling with a ranking cache, and the per-cell scene the views draw from.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::cache::CachingScorer;
+use super::params::{Aim, Params};
+use crate::density::{DensityMap, Field, Mapping, RangeMode, density_map};
+use crate::export::{CellTiles, render_cells};
+use crate::gpu::{DeviceChoice, select_scorer};
+use crate::plan::{Plan, cell_densities};
+use crate::tileset::TileSet;
+use crate::tileset::generate::Generator;
+use crate::tiling::{LevelReport, PsiTarget, search_psi, tile_at};
+
+/// Stage name and time.
+pub type Times = Vec<(&'static str, Duration)>;
+
+/// What is tiled: an image's field (resampled at the panel's columns) or a fixed density map.
+pub enum Input {
+    Field(Field),
+    Map(DensityMap, Mapping),
+}
+
+impl Input {
+    /// Rows for `cols` columns (the field's aspect ratio, or the map's own grid).
+    pub fn grid(&self, cols: usize) -> (usize, usize) {
+        match self {
+            Input::Field(f) => (cols, ((cols as f64 * f.height as f64 / f.width as f64).round() as usize).max(1)),
+            Input::Map(m, _) => (m.cols, m.rows),
+        }
+    }
+}
+
+/// A plan and what the views and the hover read from it, per cell.
+pub struct Scene {
+    pub plan: Plan,
+    pub tiles: CellTiles,
+    /// Density of the tile covering each cell, row-major.
+    pub densities: Vec<f64>,
+    /// Index into `plan.placements` of the piece covering each cell.
+    pub owner: Vec<u32>,
+    /// Side of the piece covering each cell.
+    pub size: Vec<u8>,
+    /// The psi the plan was tiled at (None for a plan opened from a file).
+    pub psi: Option<f64>,
+    pub levels: Vec<LevelReport>,
+}
+
+impl Scene {
+    /// The scene of a validated plan.
+    pub fn new(plan: Plan, psi: Option<f64>, levels: Vec<LevelReport>) -> Result<Scene, String> {
+        let tiles = render_cells(&plan)?;
+        let densities = cell_densities(&plan);
+        let cols = plan.grid.cols;
+        let mut owner = vec![u32::MAX; cols * plan.grid.rows];
+        let mut size = vec![0u8; owner.len()];
+        let index = plan.type_index();
+        for (n, p) in plan.placements.iter().enumerate() {
+            let k = plan.tile_types[index[p.type_id.as_str()]].size;
+            for i in 0..k {
+                for j in 0..k {
+                    owner[(p.row + i) * cols + p.col + j] = n as u32;
+                    size[(p.row + i) * cols + p.col + j] = k as u8;
+                }
+            }
+        }
+        Ok(Scene { plan, tiles, densities, owner, size, psi, levels })
+    }
+
+    pub fn cols(&self) -> usize {
+        self.plan.grid.cols
+    }
+
+    pub fn rows(&self) -> usize {
+        self.plan.grid.rows
+    }
+}
+
+/// Tilings with everything that survives between them: tile sets and per-device scorers whose
+/// ranking caches make a psi change cheap. Lives on one thread (scorers need not be `Send`).
+#[derive(Default)]
+pub struct Tiler {
+    /// A tile set opened from a file, used instead of building the default one.
+    pub base: Option<TileSet>,
+    sets: HashMap<(Vec<usize>, u64), Arc<TileSet>>,
+    scorers: Vec<(DeviceChoice, CachingScorer, String)>,
+}
+
+impl Tiler {
+    /// Replaces the base tile set (the cached sets were built from the previous one).
+    pub fn set_base(&mut self, set: Option<TileSet>) {
+        self.base = set;
+        self.sets.clear();
+    }
+
+    fn set(&mut self, sizes: &[usize], seed: u64) -> Result<Arc<TileSet>, String> {
+        let key = (sizes.to_vec(), seed);
+        if let Some(s) = self.sets.get(&key) {
+            return Ok(s.clone());
+        }
+        let mut set = match &self.base {
+            Some(b) => b.clone(),
+            None => TileSet::build(Default::default()).map_err(|e| e.to_string())?,
+        };
+        set.add_rcs(sizes, Generator::Exact, seed);
+        let set = Arc::new(set);
+        self.sets.insert(key, set.clone());
+        Ok(set)
+    }
+
+    /// The caching scorer for `device` and the line naming where matching runs.
+    fn scorer(&mut self, device: DeviceChoice) -> Result<usize, String> {
+        if let Some(i) = self.scorers.iter().position(|(d, _, _)| *d == device) {
+            return Ok(i);
+        }
+        let (inner, line) = select_scorer(device).map_err(|e| e.to_string())?;
+        self.scorers.push((device, CachingScorer::new(inner), line));
+        Ok(self.scorers.len() - 1)
+    }
+
+    /// One line naming where matching ran for `device` (after a tiling on it).
+    pub fn device_line(&self, device: DeviceChoice) -> Option<&str> {
+        self.scorers.iter().find(|(d, _, _)| *d == device).map(|(_, _, l)| l.as_str())
+    }
+
+    /// Tiles `input` with `params`, at `cols` columns (the panel's, or fewer for a preview).
+    pub fn tile(&mut self, input: &Input, params: &Params, cols: usize) -> Result<(Scene, Times), String> {
+        let mut times = Times::new();
+        let mut clock = Instant::now();
+        let mut lap = |times: &mut Times, name| {
+            times.push((name, clock.elapsed()));
+            clock = Instant::now();
+        };
+        let opts = params.options();
+        let set = self.set(&opts.sizes, params.seed)?;
+        lap(&mut times, "tile set");
+        let (map, mapping) = match input {
+            Input::Field(f) => {
+                let (cols, rows) = input.grid(cols);
+                let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };
+                (density_map(f, cols, rows, mapping), mapping)
+            }
+            Input::Map(m, mapping) => (m.clone(), *mapping),
+        };
+        lap(&mut times, "density map");
+        let i = self.scorer(params.device)?;
+        let scorer = &self.scorers[i].1;
+        let tiled = match params.aim {
+            Aim::Psi => tile_at(&set, &map, mapping, &opts, scorer, params.psi),
+            Aim::Pieces(n) => search_psi(&set, &map, mapping, &opts, scorer, PsiTarget::Pieces(n)),
+            Aim::Error(e) => search_psi(&set, &map, mapping, &opts, scorer, PsiTarget::Error(e)),
+        };
+        lap(&mut times, "tiling");
+        let scene = Scene::new(tiled.plan, Some(tiled.psi), tiled.levels)?;
+        lap(&mut times, "scene");
+        Ok((scene, times))
+    }
+}

@@ -1,0 +1,267 @@
+//! The job thread. The window posts requests and never waits (tests may, with [`Worker::wait`]);
+//! every request carries a generation and only the latest one is worked on: a parameter change
+//! makes the queued stale jobs vanish and the result of a running one is dropped. Large grids get a
+//! quick low-resolution preview first. A psi sweep for the trade-off plot runs point by point in
+//! the gaps between jobs, on the same ranking cache.
+
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+
+use super::params::{Aim, Params};
+use super::pipeline::{Input, Scene, Tiler, Times};
+use crate::tileset::TileSet;
+
+/// Grids with more cells than this are previewed at a quarter of their columns first.
+pub const PREVIEW_CELLS: usize = 40_000;
+
+pub enum Request {
+    Tile { generation: u64, input: Arc<Input>, params: Params },
+    Sweep { generation: u64, input: Arc<Input>, params: Params, psis: Vec<f64> },
+    TileSet(Option<Box<TileSet>>),
+}
+
+pub enum Reply {
+    Tiled {
+        generation: u64,
+        preview: bool,
+        scene: Arc<Scene>,
+        times: Times,
+        device: String,
+    },
+    Failed {
+        generation: u64,
+        why: String,
+    },
+    SweepPoint {
+        generation: u64,
+        scene: Arc<Scene>,
+    },
+    /// The sweep has all its points, or stopped on a tiling error.
+    SweepDone {
+        generation: u64,
+    },
+}
+
+/// How far the running job is, for the progress bar.
+#[derive(Default)]
+pub struct Progress {
+    /// Per mille.
+    pub done: AtomicU32,
+    pub stage: Mutex<String>,
+}
+
+impl Progress {
+    fn set(&self, done: u32, stage: &str) {
+        self.done.store(done, Ordering::Relaxed);
+        *self.stage.lock().unwrap_or_else(|e| e.into_inner()) = stage.to_string();
+    }
+}
+
+pub struct Worker {
+    tx: Option<Sender<Request>>,
+    rx: Receiver<Reply>,
+    /// The generation of the newest tiling request.
+    latest: Arc<AtomicU64>,
+    sweep_latest: Arc<AtomicU64>,
+    pub progress: Arc<Progress>,
+    repaint: Arc<Mutex<Option<egui::Context>>>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl Worker {
+    pub fn start() -> Worker {
+        let (tx, requests) = channel();
+        let (replies, rx) = channel();
+        let latest = Arc::new(AtomicU64::new(0));
+        let sweep_latest = Arc::new(AtomicU64::new(0));
+        let progress = Arc::new(Progress::default());
+        let repaint = Arc::new(Mutex::new(None::<egui::Context>));
+        let job = Job {
+            requests,
+            replies,
+            latest: latest.clone(),
+            sweep_latest: sweep_latest.clone(),
+            progress: progress.clone(),
+            repaint: repaint.clone(),
+        };
+        let thread = std::thread::Builder::new()
+            .name("wangfab-viewer-tiling".into())
+            .spawn(move || job.run())
+            .expect("the tiling thread starts");
+        Worker { tx: Some(tx), rx, latest, sweep_latest, progress, repaint, thread: Some(thread) }
+    }
+
+    /// The context to wake when a result arrives.
+    pub fn set_context(&self, ctx: &egui::Context) {
+        let mut r = self.repaint.lock().unwrap_or_else(|e| e.into_inner());
+        if r.is_none() {
+            *r = Some(ctx.clone());
+        }
+    }
+
+    fn send(&self, r: Request) {
+        if let Some(tx) = &self.tx {
+            // The thread only ends when the worker is dropped.
+            let _ = tx.send(r);
+        }
+    }
+
+    /// Posts a tiling; `generation` must grow from call to call.
+    pub fn tile(&self, generation: u64, input: Arc<Input>, params: Params) {
+        self.latest.store(generation, Ordering::SeqCst);
+        self.progress.set(0, "queued");
+        self.send(Request::Tile { generation, input, params });
+    }
+
+    pub fn sweep(&self, generation: u64, input: Arc<Input>, params: Params, psis: Vec<f64>) {
+        self.sweep_latest.store(generation, Ordering::SeqCst);
+        self.send(Request::Sweep { generation, input, params, psis });
+    }
+
+    pub fn set_tileset(&self, set: Option<Box<TileSet>>) {
+        self.send(Request::TileSet(set));
+    }
+
+    /// The replies that arrived, without waiting.
+    pub fn poll(&self) -> Vec<Reply> {
+        self.rx.try_iter().collect()
+    }
+
+    /// Blocks for the next reply (for tests and the benchmark).
+    pub fn wait(&self) -> Option<Reply> {
+        self.rx.recv().ok()
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.latest.store(u64::MAX, Ordering::SeqCst);
+        self.sweep_latest.store(u64::MAX, Ordering::SeqCst);
+        self.tx = None;
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+struct Job {
+    requests: Receiver<Request>,
+    replies: Sender<Reply>,
+    latest: Arc<AtomicU64>,
+    sweep_latest: Arc<AtomicU64>,
+    progress: Arc<Progress>,
+    repaint: Arc<Mutex<Option<egui::Context>>>,
+}
+
+/// A sweep in progress: the points still to tile.
+struct Sweep {
+    generation: u64,
+    input: Arc<Input>,
+    params: Params,
+    psis: Vec<f64>,
+}
+
+impl Job {
+    fn run(self) {
+        // Made on this thread: scorers need not be `Send`.
+        let mut tiler = Tiler::default();
+        let mut tile = None;
+        let mut sweep: Option<Sweep> = None;
+        loop {
+            // Block only when there is nothing to do; then take everything queued, keeping the
+            // newest request of each kind.
+            if tile.is_none() && sweep.as_ref().is_none_or(|s| s.psis.is_empty()) {
+                match self.requests.recv() {
+                    Ok(r) => take(&mut tiler, r, &mut tile, &mut sweep),
+                    Err(_) => return,
+                }
+            }
+            loop {
+                match self.requests.try_recv() {
+                    Ok(r) => take(&mut tiler, r, &mut tile, &mut sweep),
+                    Err(TryRecvError::Empty) => break,
+                    Err(TryRecvError::Disconnected) => return,
+                }
+            }
+            if let Some((generation, input, params)) = tile.take() {
+                self.tile(&mut tiler, generation, &input, &params);
+            } else if let Some(s) = sweep.as_mut() {
+                if s.generation != self.sweep_latest.load(Ordering::SeqCst) {
+                    sweep = None;
+                    continue;
+                }
+                if let Some(psi) = s.psis.pop() {
+                    let params = Params { psi, aim: Aim::Psi, ..s.params.clone() };
+                    match tiler.tile(&s.input, &params, params.cols) {
+                        Ok((scene, _)) => {
+                            self.reply(Reply::SweepPoint { generation: s.generation, scene: Arc::new(scene) })
+                        }
+                        Err(_) => s.psis.clear(),
+                    }
+                    if s.psis.is_empty() {
+                        self.reply(Reply::SweepDone { generation: s.generation });
+                    }
+                }
+            }
+        }
+    }
+
+    fn reply(&self, r: Reply) {
+        // The window may have closed; nothing to do then.
+        let _ = self.replies.send(r);
+        if let Some(ctx) = &*self.repaint.lock().unwrap_or_else(|e| e.into_inner()) {
+            ctx.request_repaint();
+        }
+    }
+
+    fn stale(&self, generation: u64) -> bool {
+        self.latest.load(Ordering::SeqCst) != generation
+    }
+
+    fn tile(&self, tiler: &mut Tiler, generation: u64, input: &Input, params: &Params) {
+        if self.stale(generation) {
+            return;
+        }
+        let (cols, rows) = input.grid(params.cols);
+        if matches!(input, Input::Field(_)) && cols * rows > PREVIEW_CELLS {
+            self.progress.set(50, "preview");
+            let preview = Params { cols: (cols / 4).max(4), ..params.clone() };
+            if let Ok((scene, times)) = tiler.tile(input, &preview, preview.cols) {
+                if self.stale(generation) {
+                    return;
+                }
+                let device = tiler.device_line(params.device).unwrap_or_default().to_string();
+                self.reply(Reply::Tiled { generation, preview: true, scene: Arc::new(scene), times, device });
+            }
+        }
+        if self.stale(generation) {
+            return;
+        }
+        self.progress.set(300, &format!("tiling {cols} x {rows}"));
+        let result = tiler.tile(input, params, params.cols);
+        self.progress.set(1000, "done");
+        if self.stale(generation) {
+            return;
+        }
+        let device = tiler.device_line(params.device).unwrap_or_default().to_string();
+        self.reply(match result {
+            Ok((scene, times)) => Reply::Tiled { generation, preview: false, scene: Arc::new(scene), times, device },
+            Err(why) => Reply::Failed { generation, why },
+        });
+    }
+}
+
+/// Queues request `r`, replacing an older one of its kind.
+fn take(tiler: &mut Tiler, r: Request, tile: &mut Option<(u64, Arc<Input>, Params)>, sweep: &mut Option<Sweep>) {
+    match r {
+        Request::Tile { generation, input, params } => *tile = Some((generation, input, params)),
+        Request::Sweep { generation, input, params, mut psis } => {
+            // Popped from the back: the lowest psi first.
+            psis.reverse();
+            *sweep = Some(Sweep { generation, input, params, psis });
+        }
+        Request::TileSet(set) => tiler.set_base(set.map(|s| *s)),
+    }
+}
