@@ -33,6 +33,15 @@ fn psi_change(c: &mut Criterion) {
     let mut params = Params { cols: 200, ..Params::default() };
     // The first tiling fills the caches, as the viewer's first tiling of an input does.
     tiler.tile(&input, &params, 200).unwrap();
+    // Stage times, warm (this tiler's caches) and cold (a new tiler: tile set and rankings anew).
+    for (dynamic, psi) in [(true, 0.1), (false, 0.1)] {
+        let p = Params { dynamic, psi, ..params.clone() };
+        for (name, t) in [("warm", &mut tiler), ("cold", &mut Tiler::default())] {
+            let (_, times) = t.tile(&input, &p, 200).unwrap();
+            let line: Vec<String> = times.iter().map(|(n, d)| format!("{n} {:.1} ms", d.as_secs_f64() * 1e3)).collect();
+            println!("psi {psi}, dynamic {dynamic}, {name}: {}", line.join(" | "));
+        }
+    }
     let mut g = c.benchmark_group("viewer");
     g.sample_size(20).warm_up_time(Duration::from_secs(1));
     let mut flip = false;

@@ -267,7 +267,6 @@ impl Viewer {
             self.open_path(p);
         }
         self.save_screenshot();
-        let displayed_before = self.scene_id;
 
         egui::Panel::top("files").show(ui, |ui| self.top_bar(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
@@ -286,10 +285,10 @@ impl Viewer {
             // The progress bar moves while the job runs; its reply wakes the window too.
             ctx.request_repaint_after(Duration::from_millis(50));
         }
-        self.log_frame(start, displayed_before);
+        self.log_frame(start);
     }
 
-    fn log_frame(&mut self, start: Instant, displayed_before: u64) {
+    fn log_frame(&mut self, start: Instant) {
         let now = Instant::now();
         if self.log_timing {
             let since = self.last_frame.map_or(0.0, |t| (now - t).as_secs_f64() * 1e3);
@@ -304,9 +303,8 @@ impl Viewer {
                 (now - start).as_secs_f64() * 1e3
             );
         }
-        // The full result of the latest change reached the screen in this frame.
-        if self.scene_id != displayed_before
-            && !self.preview
+        // The full result of the latest change arrived, and this frame drew it.
+        if !self.preview
             && self.pending.as_ref().is_some_and(|p| p.tiling.is_some())
             && let Some(p) = self.pending.take()
             && self.log_timing
