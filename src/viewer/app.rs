@@ -9,7 +9,7 @@ use egui::{Color32, Rect, Sense, Ui, pos2};
 
 use super::brick::BrickEditor;
 use super::canvas::Canvas;
-use super::export::{write_board_files, write_image, write_plan_files};
+use super::export::{write_board_files, write_cut_files, write_image, write_plan_files};
 use super::hover::describe;
 use super::params::Params;
 use super::pipeline::{Input, Scene, Times};
@@ -323,7 +323,7 @@ impl Viewer {
         ui.horizontal_wrapped(|ui| {
             let label = ui.label("file");
             let field =
-                ui.add(egui::TextEdit::singleline(&mut self.path_field).desired_width(320.0)).labelled_by(label.id);
+                ui.add(egui::TextEdit::singleline(&mut self.path_field).desired_width(220.0)).labelled_by(label.id);
             let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
             if ui.button("Open").clicked() || enter {
                 let p = PathBuf::from(self.path_field.trim());
@@ -345,9 +345,12 @@ impl Viewer {
             ui.selectable_value(&mut self.mode, Mode::Brick, "Brick mode");
             ui.separator();
             let label = ui.label("export to");
-            ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(120.0)).labelled_by(label.id);
+            ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(90.0)).labelled_by(label.id);
             if ui.button("Export").on_hover_text("plan.json, halftone.png, placement.png, error.png").clicked() {
                 self.export();
+            }
+            if ui.button("Cut files").on_hover_text("SVG/DXF cut files, sheets, guide, BOM into fab/").clicked() {
+                self.export_cut_files();
             }
             if ui.button("Screenshot").clicked() {
                 let slot = self.screenshot.clone();
@@ -379,6 +382,22 @@ impl Viewer {
                 format!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "))
             }
             Err(e) => e,
+        };
+    }
+
+    fn export_cut_files(&mut self) {
+        let dir = Path::new(self.export_dir.trim()).join("fab");
+        self.status = match (&self.scene, self.mode) {
+            (Some(scene), Mode::Halftone) => match write_cut_files(scene, &dir) {
+                Ok((files, 0)) => format!("wrote {} fabrication files into {}", files.len(), dir.display()),
+                Ok((files, v)) => format!(
+                    "wrote {} fabrication files into {} ({v} fabrication violations: see the guide)",
+                    files.len(),
+                    dir.display()
+                ),
+                Err(e) => e,
+            },
+            _ => "cut files need a tiled plan (halftone mode)".into(),
         };
     }
 

@@ -1,5 +1,6 @@
 //! Export from the viewer: the plan, the halftone PNG and the diagnostic maps (as `wangfab tile`
-//! writes them, all or nothing), the brick board, and screenshots of the window.
+//! writes them, all or nothing), the cut files (as `wangfab export`), the brick board, and
+//! screenshots of the window.
 
 use std::path::{Path, PathBuf};
 
@@ -25,6 +26,14 @@ pub fn write_plan_files(scene: &Scene, dir: &Path) -> Result<Vec<PathBuf>, Strin
     write_error_map(&scene.plan, &files[3], &mut staged).map_err(|e| e.to_string())?;
     staged.commit().map_err(|e| e.to_string())?;
     Ok(files.to_vec())
+}
+
+/// Writes the fabrication files (cut files, sheets, guide, BOM; `wangfab export`'s defaults) of the
+/// scene's plan into `dir`; returns the files written and the fabrication violations found.
+pub fn write_cut_files(scene: &Scene, dir: &Path) -> Result<(Vec<PathBuf>, usize), String> {
+    let report = crate::export::fab::export(&scene.plan, dir, &crate::export::fab::ExportOptions::default())
+        .map_err(|e| e.to_string())?;
+    Ok((report.files.clone(), report.violations()))
 }
 
 /// Writes the board file and its PNG rendering into `dir`.
@@ -53,4 +62,25 @@ pub fn write_image(image: &ColorImage, dest: &Path) -> Result<(), String> {
     let mut staged = Staged::new();
     staged.write(dest, &bytes).map_err(|e| e.to_string())?;
     staged.commit().map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::density::{DensityMap, Mapping, RangeMode};
+    use crate::viewer::params::Params;
+    use crate::viewer::pipeline::{Input, Tiler};
+
+    #[test]
+    fn plan_and_cut_files_are_written() {
+        let density = (0..144).map(|i| 0.1 + 0.8 * (i % 12) as f32 / 11.0).collect();
+        let mapping = Mapping { mode: RangeMode::Linear, range: (0.1, 0.9) };
+        let input = Input::Map(DensityMap::new(12, 12, density), mapping);
+        let (scene, _) = Tiler::default().tile(&input, &Params { cols: 12, ..Params::default() }, 12).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let files = write_plan_files(&scene, dir.path()).unwrap();
+        assert!(files.iter().all(|f| f.is_file()));
+        let (cut, _) = write_cut_files(&scene, &dir.path().join("fab")).unwrap();
+        assert!(!cut.is_empty() && cut.iter().all(|f| f.is_file()));
+    }
 }
