@@ -216,10 +216,6 @@ impl Viewer {
         }
     }
 
-    pub fn sweep_points(&self) -> usize {
-        self.sweep.points.len()
-    }
-
     fn show(&mut self, scene: Arc<Scene>, preview: bool, times: Times) {
         self.scene = Some(scene);
         self.scene_id += 1;
