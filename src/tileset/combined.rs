@@ -29,6 +29,9 @@ pub struct CombinedTile {
     pub sides: [u8; 4],
     /// Edge tuple (north, east, south, west) of every cell as laid, row-major.
     pub cells: Vec<[u8; 4]>,
+    /// Interior variant of every cell's elementary tile, row-major.
+    #[serde(default)]
+    pub variants: Vec<u8>,
     /// Density of every cell (its elementary tile's), row-major.
     pub density: Vec<f64>,
     pub origin: Origin,
@@ -39,18 +42,23 @@ pub struct CombinedTile {
 
 impl CombinedTile {
     /// Builds a tile from a colouring generated for `patch`, taking each cell's density from
-    /// the RES.
+    /// its elementary tile (the variant the generator chose).
     pub fn new(set: &TileSet, id: String, origin: Origin, sides: [u8; 4], patch: Vec<f64>, g: Generated) -> Self {
         let k = (patch.len() as f64).sqrt().round() as usize;
-        let density = g.cells.iter().map(|&t| set.tuple_density(set.classes.index(t))).collect();
-        CombinedTile { id, k, sides, cells: g.cells, density, origin, patch, error: g.error }
+        let density = g
+            .cells
+            .iter()
+            .zip(&g.variants)
+            .map(|(&t, &v)| set.tuple_densities(set.classes.index(t))[v as usize])
+            .collect();
+        CombinedTile { id, k, sides, cells: g.cells, variants: g.variants, density, origin, patch, error: g.error }
     }
 
     /// Checks that the tile is a valid Wang tile made of RES tiles: internal edges match, the
     /// boundary carries the sides, and each density is its elementary tile's.
     pub fn check(&self, set: &TileSet) -> Result<(), String> {
         let k = self.k;
-        if self.cells.len() != k * k || self.density.len() != k * k {
+        if self.cells.len() != k * k || self.density.len() != k * k || self.variants.len() != k * k {
             return Err(format!("{}: {} cells for a {k} x {k} tile", self.id, self.cells.len()));
         }
         if self.cells.iter().flatten().chain(&self.sides).any(|&c| c as usize >= set.colors()) {
@@ -59,8 +67,11 @@ impl CombinedTile {
         if !is_consistent(&self.cells, k, self.sides) {
             return Err(format!("{}: internal edges do not match", self.id));
         }
-        for (c, &t) in self.cells.iter().enumerate() {
-            if (self.density[c] - set.tuple_density(set.classes.index(t))).abs() > 1e-9 {
+        for (c, (&t, &v)) in self.cells.iter().zip(&self.variants).enumerate() {
+            let Some(&d) = set.tuple_densities(set.classes.index(t)).get(v as usize) else {
+                return Err(format!("{}: cell {c} has variant {v} of {}", self.id, set.variants()));
+            };
+            if (self.density[c] - d).abs() > 1e-9 {
                 return Err(format!("{}: cell {c} density is not its elementary tile's", self.id));
             }
         }

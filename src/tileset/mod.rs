@@ -4,6 +4,7 @@ mod classes;
 mod combined;
 pub mod generate;
 mod res;
+mod variants;
 mod widths;
 
 use std::path::Path;
@@ -31,11 +32,21 @@ pub struct TileSetParams {
     pub min_feature: f64,
     /// Bite exponent of the reference cross used for the edge widths' bisection.
     pub default_exponent: f64,
+    /// Interior variants per boundary class (1 = the paper's RES; see [`variants`]).
+    #[serde(default = "one")]
+    pub variants: usize,
 }
+
+fn one() -> usize {
+    1
+}
+
+/// The most variants per class (a cell's choice stays a small table lookup).
+pub const MAX_VARIANTS: usize = 8;
 
 impl Default for TileSetParams {
     fn default() -> Self {
-        TileSetParams { colors: 3, density_range: (0.1, 0.9), min_feature: 0.03, default_exponent: 6.0 }
+        TileSetParams { colors: 3, density_range: (0.1, 0.9), min_feature: 0.03, default_exponent: 6.0, variants: 1 }
     }
 }
 
@@ -44,6 +55,9 @@ impl Default for TileSetParams {
 pub struct ElementaryTile {
     pub id: String,
     pub class: usize,
+    /// Which of the class's interior variants (0 with one variant per class).
+    #[serde(default)]
+    pub variant: usize,
     /// Edge colours (north, east, south, west) = the class's canonical tuple.
     pub edges: [u8; 4],
     pub geometry: TileGeometry,
@@ -52,18 +66,19 @@ pub struct ElementaryTile {
     pub target: f64,
 }
 
-/// The elementary tile set: one tile per boundary class.
+/// The elementary tile set: `variants` tiles per boundary class.
 #[derive(Clone, Debug)]
 pub struct TileSet {
     pub params: TileSetParams,
     /// Segment width of each colour, thinnest first.
     pub edge_widths: Vec<f64>,
     pub classes: BoundaryClasses,
-    /// Indexed by class.
+    /// Variant v of class c at `v * classes + c`: the first `classes` tiles are indexed by class.
     pub elementary: Vec<ElementaryTile>,
     /// Combined tiles of every size built so far (the k-RCS, section 4.3).
     pub combined: Vec<CombinedTile>,
-    /// Density of the tile placed for each edge tuple index (see [`BoundaryClasses::index`]).
+    /// Density of each variant for each edge tuple index (see [`BoundaryClasses::index`]),
+    /// at `tuple * variants + v`.
     tuple_density: Vec<f64>,
 }
 
@@ -99,8 +114,14 @@ impl TileSet {
                     .ok_or_else(|| Error::Param(format!("no fabricable edge width gives density {t}")))
             })
             .collect::<Result<Vec<_>, _>>()?;
+        if !(1..=MAX_VARIANTS).contains(&params.variants) {
+            return Err(Error::Param(format!("variants must be 1 to {MAX_VARIANTS}, not {}", params.variants)));
+        }
         let classes = BoundaryClasses::new(n);
-        let elementary = res::build_res(&params, &classes, &edge_widths);
+        let mut elementary = res::build_res(&params, &classes, &edge_widths);
+        if params.variants > 1 {
+            elementary = variants::build_variants(&params, &classes, &edge_widths, elementary);
+        }
         Ok(Self::assemble(params, edge_widths, classes, elementary))
     }
 
@@ -110,15 +131,50 @@ impl TileSet {
         classes: BoundaryClasses,
         elementary: Vec<ElementaryTile>,
     ) -> TileSet {
-        let tuple_density =
-            (0..params.colors.pow(4)).map(|i| elementary[classes.classify_index(i).0].density).collect();
+        let (n, v) = (classes.len(), params.variants);
+        let tuple_density = (0..params.colors.pow(4))
+            .flat_map(|i| {
+                let class = classes.classify_index(i).0;
+                (0..v).map(|var| elementary[var * n + class].density).collect::<Vec<_>>()
+            })
+            .collect();
         TileSet { params, edge_widths, classes, elementary, combined: Vec::new(), tuple_density }
     }
 
-    /// Density of the elementary tile with edge tuple index `i` (any rotation).
+    /// Interior variants per boundary class.
+    #[inline]
+    pub fn variants(&self) -> usize {
+        self.params.variants
+    }
+
+    /// Density of variant 0 of the elementary tile with edge tuple index `i` (any rotation).
     #[inline]
     pub fn tuple_density(&self, i: usize) -> f64 {
-        self.tuple_density[i]
+        self.tuple_density[i * self.params.variants]
+    }
+
+    /// Densities of every variant of the elementary tile with edge tuple index `i`.
+    #[inline]
+    pub fn tuple_densities(&self, i: usize) -> &[f64] {
+        let v = self.params.variants;
+        &self.tuple_density[i * v..][..v]
+    }
+
+    /// The variant of class `class` whose density is closest to `target` (lowest on ties).
+    pub fn closest_variant(&self, class: usize, target: f64) -> usize {
+        let n = self.classes.len();
+        (0..self.variants())
+            .min_by(|&a, &b| {
+                let d = |v: usize| (self.elementary[v * n + class].density - target).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap_or(0)
+    }
+
+    /// Variant `variant` of class `class`.
+    #[inline]
+    pub fn variant(&self, class: usize, variant: usize) -> &ElementaryTile {
+        &self.elementary[variant * self.classes.len() + class]
     }
 
     pub fn colors(&self) -> usize {
@@ -149,19 +205,32 @@ impl TileSet {
             return Err(bad(format!("{} edge widths for {} colours", file.edge_widths.len(), p.colors)));
         }
         let classes = BoundaryClasses::new(p.colors);
-        if file.elementary.len() != classes.len() {
-            return Err(bad(format!("{} elementary tiles, expected {}", file.elementary.len(), classes.len())));
+        let expected = classes.len() * p.variants;
+        if !(1..=MAX_VARIANTS).contains(&p.variants) || file.elementary.len() != expected {
+            return Err(bad(format!(
+                "{} elementary tiles, expected {} ({} variants of {} classes)",
+                file.elementary.len(),
+                expected,
+                p.variants,
+                classes.len()
+            )));
         }
-        for (class, t) in file.elementary.iter_mut().enumerate() {
+        for (i, t) in file.elementary.iter_mut().enumerate() {
+            let (class, variant) = (i % classes.len(), i / classes.len());
             let widths = classes.rep(class).map(|c| file.edge_widths[c as usize]);
-            if t.class != class || t.edges != classes.rep(class) || t.geometry.widths != widths {
+            if t.class != class || t.variant != variant || t.edges != classes.rep(class) || t.geometry.widths != widths
+            {
                 return Err(bad(format!("tile {} does not have the edges of class {class}", t.id)));
             }
             t.geometry.check(p.min_feature).map_err(|e| bad(format!("tile {}: {e}", t.id)))?;
             t.density = t.geometry.density();
         }
         let mut set = Self::assemble(file.params, file.edge_widths, classes, file.elementary);
-        for t in &file.combined {
+        for t in &mut file.combined {
+            // Files from before variants: every cell is variant 0.
+            if t.variants.is_empty() {
+                t.variants = vec![0; t.cells.len()];
+            }
             t.check(&set).map_err(bad)?;
         }
         set.combined = file.combined;
@@ -183,7 +252,7 @@ impl TileSet {
         self.combined.iter().filter(move |t| t.k == k)
     }
 
-    /// The geometry of class `class`.
+    /// The geometry of variant 0 of class `class`.
     pub fn geometry(&self, class: usize) -> &TileGeometry {
         &self.elementary[class].geometry
     }

@@ -90,6 +90,7 @@ pub fn build_res(params: &TileSetParams, classes: &BoundaryClasses, edge_widths:
             ElementaryTile {
                 id: format!("res-{class:02}"),
                 class,
+                variant: 0,
                 edges: classes.rep(class),
                 geometry: TileGeometry::new(widths_of(class), shape),
                 density,

@@ -5,7 +5,7 @@ use crate::density::{DensityMap, Mapping};
 use crate::plan::{self, Edges, Grid, Part, Placement, Plan, Stats, Target, TileType};
 use crate::tileset::{CombinedTile, ElementaryTile, Origin, TileSet};
 
-/// An elementary RES tile as a plan tile type.
+/// An elementary tile as a plan tile type.
 pub fn elementary_type(t: &ElementaryTile) -> TileType {
     let e = t.edges;
     TileType {
@@ -25,8 +25,12 @@ pub fn combined_type(set: &TileSet, t: &CombinedTile) -> TileType {
     let parts = t
         .cells
         .iter()
+        .zip(&t.variants)
         .zip(&t.density)
-        .map(|(&edges, &density)| Part { edges, shape: set.geometry(set.classes.classify(edges).0).shape, density })
+        .map(|((&edges, &v), &density)| {
+            let shape = set.variant(set.classes.classify(edges).0, v as usize).geometry.shape;
+            Part { edges, shape, density }
+        })
         .collect();
     TileType {
         id: t.id.clone(),
@@ -47,19 +51,38 @@ pub fn combined_type(set: &TileSet, t: &CombinedTile) -> TileType {
     }
 }
 
-/// Elementary placements for the cells `active` selects (all when `None`), from their edges.
-pub fn elementary_placements(set: &TileSet, edges: &EdgeGrid, active: Option<&[bool]>) -> Vec<(usize, Placement)> {
+/// Elementary placements for the cells `active` selects (all when `None`), from their edges and
+/// each cell's interior variant (row-major).
+pub fn elementary_placements(
+    set: &TileSet,
+    edges: &EdgeGrid,
+    variants: &[u8],
+    active: Option<&[bool]>,
+) -> Vec<Placement> {
     let mut out = Vec::new();
     for row in 0..edges.rows {
         for col in 0..edges.cols {
-            if active.is_some_and(|a| !a[row * edges.cols + col]) {
+            let cell = row * edges.cols + col;
+            if active.is_some_and(|a| !a[cell]) {
                 continue;
             }
             let (class, rotation) = set.classes.classify(edges.tuple(col, row));
-            out.push((class, Placement { type_id: set.elementary[class].id.clone(), col, row, rotation }));
+            let id = set.variant(class, variants[cell] as usize).id.clone();
+            out.push(Placement { type_id: id, col, row, rotation });
         }
     }
     out
+}
+
+/// Each cell's variant nearest its target (the cell objective's choice), row-major.
+pub fn nearest_variants(set: &TileSet, map: &DensityMap, edges: &EdgeGrid) -> Vec<u8> {
+    (0..edges.rows)
+        .flat_map(|row| (0..edges.cols).map(move |col| (col, row)))
+        .map(|(col, row)| {
+            let class = set.classes.classify(edges.tuple(col, row)).0;
+            set.closest_variant(class, map.density[row * map.cols + col] as f64) as u8
+        })
+        .collect()
 }
 
 /// Rounds a target density for the plan file (1e-6 is far below any tile's resolution).
@@ -68,13 +91,14 @@ fn round6(v: f32) -> f64 {
 }
 
 /// The plan: placements sorted by (row, col), only placed types listed (in the given order), and
-/// stats recomputed from the placements.
+/// stats recomputed from the placements (the perceived error at `sigma`).
 pub fn finish_plan(
     set: &TileSet,
     map: &DensityMap,
     mapping: Mapping,
     types: Vec<TileType>,
     mut placements: Vec<Placement>,
+    sigma: f64,
 ) -> Plan {
     placements.sort_by_key(|p| (p.row, p.col));
     let used: std::collections::HashSet<&str> = placements.iter().map(|p| p.type_id.as_str()).collect();
@@ -98,6 +122,8 @@ pub fn finish_plan(
             reduction: 0.0,
             mean_error: 0.0,
             max_error: 0.0,
+            perceived_error: None,
+            sigma,
         },
     };
     plan.stats = plan::compute_stats(&plan);

@@ -104,23 +104,28 @@ pub trait CellCost: Sync {
     fn cost(&self, c: usize, r: usize, tuple: usize) -> f32;
 }
 
-/// |target - density of the elementary tile the edges select|.
+/// |target - density of the elementary tile the edges select|: with interior variants, of the
+/// variant nearest the target (tiles of one class are interchangeable, issue 8).
 pub struct DensityCost<'a> {
     pub map: &'a DensityMap,
-    /// Density per tuple index.
-    pub dens: Vec<f32>,
+    variants: usize,
+    /// Density of each variant per tuple index, at `tuple * variants + v`.
+    dens: Vec<f32>,
 }
 
 impl<'a> DensityCost<'a> {
     pub fn new(set: &TileSet, map: &'a DensityMap) -> Self {
-        DensityCost { map, dens: (0..set.colors().pow(4)).map(|i| set.tuple_density(i) as f32).collect() }
+        let dens = (0..set.colors().pow(4)).flat_map(|i| set.tuple_densities(i).iter().map(|&d| d as f32)).collect();
+        DensityCost { map, variants: set.variants(), dens }
     }
 }
 
 impl CellCost for DensityCost<'_> {
     #[inline]
     fn cost(&self, c: usize, r: usize, tuple: usize) -> f32 {
-        (self.map.density[r * self.map.cols + c] - self.dens[tuple]).abs()
+        let t = self.map.density[r * self.map.cols + c];
+        let v = self.variants;
+        self.dens[tuple * v..][..v].iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs()))
     }
 }
 

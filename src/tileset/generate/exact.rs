@@ -164,8 +164,8 @@ pub fn generate(p: &Problem) -> Vec<[u8; 4]> {
 /// The least alpha E_avg + beta E_max colourings per threshold that can still win, the overall
 /// optimum first.
 fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
-    let err: Vec<Vec<u32>> =
-        p.target.iter().map(|&t| p.tuple_q.iter().map(|&d| (t as i32 - d as i32).unsigned_abs()).collect()).collect();
+    let tuples = p.n.pow(4);
+    let err: Vec<Vec<u32>> = (0..p.k * p.k).map(|c| (0..tuples).map(|t| p.cell_error(c, t)).collect()).collect();
     let mut thresholds: Vec<u32> = err.iter().flatten().copied().collect();
     thresholds.sort_unstable();
     thresholds.dedup();
@@ -209,11 +209,7 @@ mod tests {
                 let patch: Vec<f64> = (0..k * k).map(|i| 0.15 + 0.7 * ((i * 37 + c) % 11) as f64 / 10.0).collect();
                 let p = Problem::new(&set, &Request { k, sides: set.classes.rep(c), patch: &patch, weights: w });
                 let score = |cells: &[[u8; 4]]| {
-                    let e: Vec<u32> = cells
-                        .iter()
-                        .zip(&p.target)
-                        .map(|(&t, &d)| (d as i32 - p.tuple_q[p.index(t)] as i32).unsigned_abs())
-                        .collect();
+                    let e: Vec<u32> = cells.iter().enumerate().map(|(c, &t)| p.cell_error(c, p.index(t))).collect();
                     avg_max(&p, e.iter().map(|&x| x as u64).sum(), *e.iter().max().unwrap())
                 };
                 let dp = score(&avg_max_optima(&p)[0]);

@@ -34,10 +34,11 @@ pub struct Request<'a> {
 }
 
 /// A generated internal colouring: the edge tuple (north, east, south, west) of every cell,
-/// row-major, and its Eq. 1 error against the request's patch.
+/// row-major, the interior variant of every cell, and its Eq. 1 error against the request's patch.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Generated {
     pub cells: Vec<[u8; 4]>,
+    pub variants: Vec<u8>,
     pub error: f64,
 }
 
@@ -49,8 +50,10 @@ pub(crate) struct Problem {
     pub weights: Weights,
     pub target: Vec<u16>,
     pub target_grad: Vec<u32>,
-    /// Quantised density of each edge tuple index.
-    pub tuple_q: Vec<u16>,
+    /// Interior variants per class.
+    pub variants: usize,
+    /// Quantised density of each variant of each edge tuple index, at `tuple * variants + v`.
+    pub variant_q: Vec<u16>,
 }
 
 impl Problem {
@@ -58,18 +61,66 @@ impl Problem {
         let target: Vec<u16> = req.patch.iter().map(|&d| quantise(d as f32)).collect();
         let target_grad = gradients(&target, req.k);
         let n = set.colors();
-        let tuple_q = (0..n.pow(4)).map(|i| quantise(set.tuple_density(i) as f32)).collect();
-        Problem { k: req.k, n, sides: req.sides, weights: req.weights, target, target_grad, tuple_q }
+        let variant_q =
+            (0..n.pow(4)).flat_map(|i| set.tuple_densities(i).iter().map(|&d| quantise(d as f32))).collect();
+        let variants = set.variants();
+        Problem { k: req.k, n, sides: req.sides, weights: req.weights, target, target_grad, variants, variant_q }
+    }
+
+    /// The variant of tuple index `tuple` nearest the target of `cell` (lowest on ties) and its
+    /// quantised density.
+    pub fn nearest(&self, cell: usize, tuple: usize) -> (u8, u16) {
+        let t = self.target[cell] as i32;
+        let qs = &self.variant_q[tuple * self.variants..][..self.variants];
+        let v = (0..qs.len()).min_by_key(|&v| (t - qs[v] as i32).unsigned_abs()).unwrap_or(0);
+        (v as u8, qs[v])
+    }
+
+    /// |target - nearest variant| of `cell` with edge tuple index `tuple`, in quantised levels.
+    pub fn cell_error(&self, cell: usize, tuple: usize) -> u32 {
+        (self.target[cell] as i32 - self.nearest(cell, tuple).1 as i32).unsigned_abs()
     }
 
     pub fn index(&self, t: [u8; 4]) -> usize {
         t.iter().fold(0, |acc, &c| acc * self.n + c as usize)
     }
 
-    /// The integer Eq. 1 error of a complete colouring.
+    /// The integer Eq. 1 error of a complete colouring, each cell taking its nearest variant.
     pub fn error(&self, cells: &[[u8; 4]]) -> u32 {
-        let tile: Vec<u16> = cells.iter().map(|&t| self.tuple_q[self.index(t)]).collect();
-        patch_error(&self.target, &self.target_grad, &tile, &gradients(&tile, self.k), self.k, self.weights)
+        let tile: Vec<u16> = cells.iter().enumerate().map(|(c, &t)| self.nearest(c, self.index(t)).1).collect();
+        self.tile_error(&tile)
+    }
+
+    fn tile_error(&self, tile: &[u16]) -> u32 {
+        patch_error(&self.target, &self.target_grad, tile, &gradients(tile, self.k), self.k, self.weights)
+    }
+
+    /// The variants of a colouring: the nearest per cell, then single-cell changes while they
+    /// lower the full Eq. 1 error (the gradient terms can prefer another variant). Returns the
+    /// variants and their error.
+    fn variants_of(&self, cells: &[[u8; 4]]) -> (Vec<u8>, u32) {
+        let tuples: Vec<usize> = cells.iter().map(|&t| self.index(t)).collect();
+        let mut variants: Vec<u8> = tuples.iter().enumerate().map(|(c, &t)| self.nearest(c, t).0).collect();
+        let q = |t: usize, v: u8| self.variant_q[t * self.variants + v as usize];
+        let mut tile: Vec<u16> = tuples.iter().zip(&variants).map(|(&t, &v)| q(t, v)).collect();
+        let mut best = self.tile_error(&tile);
+        let mut improved = self.variants > 1;
+        while improved {
+            improved = false;
+            for c in 0..cells.len() {
+                for v in 0..self.variants as u8 {
+                    let old = tile[c];
+                    tile[c] = q(tuples[c], v);
+                    let e = self.tile_error(&tile);
+                    if e < best {
+                        (best, variants[c], improved) = (e, v, true);
+                    } else {
+                        tile[c] = old;
+                    }
+                }
+            }
+        }
+        (variants, best)
     }
 
     /// Colour of the side a boundary edge of cell (i, j) lies on, per direction (north, east,
@@ -92,8 +143,8 @@ pub fn generate(set: &TileSet, req: &Request, generator: Generator, seed: u64) -
         Generator::Exact => exact::generate(&p),
         Generator::Paper => paper::generate(&p, seed),
     };
-    let error = p.error(&cells) as f64 / error_scale(req.k);
-    Generated { cells, error }
+    let (variants, error) = p.variants_of(&cells);
+    Generated { cells, variants, error: error as f64 / error_scale(req.k) }
 }
 
 /// Whether every internal edge of a colouring matches and its boundary carries the sides.

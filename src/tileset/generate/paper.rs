@@ -44,7 +44,7 @@ pub fn generate(p: &Problem, seed: u64) -> Vec<[u8; 4]> {
             t
         })
         .collect();
-    let derr = |cell: usize, t: [u8; 4]| (p.target[cell] as f64 - p.tuple_q[p.index(t)] as f64).abs() / LEVELS as f64;
+    let derr = |cell: usize, t: [u8; 4]| p.cell_error(cell, p.index(t)) as f64 / LEVELS as f64;
     let sides_key = p.sides.iter().fold(k as u64, |acc, &c| acc * 7 + c as u64);
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ sides_key.wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let mut best: Option<(u32, Vec<[u8; 4]>)> = None;
