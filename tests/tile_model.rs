@@ -40,6 +40,36 @@ fn every_res_tile_is_one_fabricable_piece_with_its_exact_density() {
     }
 }
 
+/// Variants (issue 8) obey every rule of the tile model, keep the class's edges, hold the RES tile
+/// as variant 0, and spread the class's densities apart.
+#[test]
+fn variant_tiles_are_fabricable_pieces_of_their_class() {
+    let res = default_set();
+    let set = TileSet::build(TileSetParams { variants: 3, ..TileSetParams::default() }).unwrap();
+    assert_eq!(set.elementary.len(), 72);
+    for t in &set.elementary {
+        t.geometry.check(set.params.min_feature).unwrap();
+        check_raster(&t.geometry);
+        assert!((t.density - t.geometry.density()).abs() < 1e-12);
+        assert_eq!(t.edges, set.classes.rep(t.class));
+        assert_eq!(
+            (t.class, t.variant),
+            (set.variant(t.class, t.variant).class, set.variant(t.class, t.variant).variant)
+        );
+    }
+    for class in 0..24 {
+        assert_eq!(set.variant(class, 0), &res.elementary[class], "variant 0 is the RES tile");
+        let mut d: Vec<f64> = (0..3).map(|v| set.variant(class, v).density).collect();
+        d.sort_by(f64::total_cmp);
+        assert!(d[1] - d[0] > 1e-3 && d[2] - d[1] > 1e-3, "class {class}: variants {d:?} coincide");
+    }
+    // Deterministic, and a file round trip keeps them.
+    let again = TileSet::build(TileSetParams { variants: 3, ..TileSetParams::default() }).unwrap();
+    assert_eq!(again.to_json(), set.to_json());
+    let back = TileSet::from_json(std::path::Path::new("variants.json"), &set.to_json()).unwrap();
+    assert_eq!(back.elementary, set.elementary);
+}
+
 #[test]
 fn res_densities_cover_the_range_evenly() {
     let set = default_set();

@@ -8,6 +8,7 @@
 //! - Matching: the east colour of a cell equals the west colour of its right neighbour, the south
 //!   colour the north colour of the cell below.
 
+mod perceived;
 mod stats;
 mod validate;
 
@@ -15,6 +16,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+pub use perceived::{blur, gaussian_taps, perceived_error, tap_norms};
 pub use stats::{cell_densities, compute_stats};
 pub use validate::validate;
 
@@ -127,6 +129,22 @@ pub struct Stats {
     pub reduction: f64,
     pub mean_error: f64,
     pub max_error: f64,
+    /// Mean over cells of |G_sigma * (target - density)| ([`perceived_error`]); absent in plans
+    /// written before it was measured.
+    #[serde(default)]
+    pub perceived_error: Option<f64>,
+    /// The sigma (in cells) of `perceived_error`.
+    #[serde(default = "default_sigma")]
+    pub sigma: f64,
+}
+
+/// The perceived error's default sigma: one cell.
+pub const DEFAULT_SIGMA: f64 = 1.0;
+/// The largest sigma accepted (in cells; a wall seen from further away is a smaller plan).
+pub const MAX_SIGMA: f64 = 32.0;
+
+fn default_sigma() -> f64 {
+    DEFAULT_SIGMA
 }
 
 impl Plan {

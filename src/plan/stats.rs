@@ -1,6 +1,6 @@
 //! The statistics of a plan, recomputed from its placements (the paper's Table 1 row plus max error).
 
-use super::{Plan, SizeCounts, Stats};
+use super::{Plan, SizeCounts, Stats, perceived_error};
 
 /// The density each cell gets from the tile covering it, row-major (`NaN` where nothing covers it).
 pub fn cell_densities(plan: &Plan) -> Vec<f64> {
@@ -22,7 +22,8 @@ pub fn cell_densities(plan: &Plan) -> Vec<f64> {
     d
 }
 
-/// Pieces and types per size, reduction 1 - pieces / cells, mean and max |target - density|.
+/// Pieces and types per size, reduction 1 - pieces / cells, mean and max |target - density|, and
+/// the perceived error at the plan's `stats.sigma`.
 pub fn compute_stats(plan: &Plan) -> Stats {
     let mut pieces = SizeCounts::new();
     let mut types = SizeCounts::new();
@@ -42,13 +43,17 @@ pub fn compute_stats(plan: &Plan) -> Stats {
     pieces.insert("total".into(), total_pieces);
     types.insert("total".into(), total_types);
     let cells = plan.target.density.len();
-    let errors = cell_densities(plan).into_iter().zip(&plan.target.density).map(|(d, t)| (d - t).abs());
+    let density = cell_densities(plan);
+    let errors = density.iter().zip(&plan.target.density).map(|(d, t)| (d - t).abs());
     let (sum, max) = errors.fold((0.0, 0.0f64), |(s, m), e| (s + e, m.max(e)));
+    let sigma = plan.stats.sigma;
     Stats {
         pieces,
         types,
         reduction: 1.0 - total_pieces as f64 / cells.max(1) as f64,
         mean_error: sum / cells.max(1) as f64,
         max_error: max,
+        perceived_error: Some(perceived_error(&plan.target.density, &density, plan.grid.cols, plan.grid.rows, sigma)),
+        sigma,
     }
 }

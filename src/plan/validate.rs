@@ -3,7 +3,7 @@
 
 use std::collections::HashSet;
 
-use super::{FORMAT, Plan, TileType, compute_stats};
+use super::{FORMAT, MAX_SIGMA, Plan, TileType, compute_stats};
 use crate::tile::{Shape, TileGeometry};
 
 /// Marks a unit edge that lies inside a combined tile (its colour is not on the tile's boundary).
@@ -144,6 +144,10 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
     if used.len() != types_listed {
         return Err(format!("{} tile types listed but {} placed", types_listed, used.len()));
     }
+    let sigma = plan.stats.sigma;
+    if !(sigma.is_finite() && (0.0..=MAX_SIGMA).contains(&sigma)) {
+        return Err(format!("stats.sigma {sigma} must be in [0, {MAX_SIGMA}]"));
+    }
     let s = compute_stats(plan);
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
     if s.pieces != plan.stats.pieces
@@ -151,6 +155,7 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
         || !close(s.reduction, plan.stats.reduction)
         || !close(s.mean_error, plan.stats.mean_error)
         || !close(s.max_error, plan.stats.max_error)
+        || plan.stats.perceived_error.is_some_and(|p| !close(p, s.perceived_error.unwrap_or(f64::NAN)))
     {
         return Err(format!("stats differ from their recomputation {s:?}"));
     }

@@ -12,14 +12,16 @@ use std::collections::HashMap;
 
 use serde::{Deserialize, Serialize};
 
+use super::budget::within_budget;
 use super::dynamic::{DynamicParams, generate_dynamic};
 use super::optimize::{Constraints, DensityCost, FREE, OptimizeOptions, optimize_edges};
+use super::perceived::{Objective, refine_perceived};
 use super::scanline::scanline_edges;
-use super::{EdgeGrid, combined_type, elementary_placements, elementary_type, finish_plan};
+use super::{EdgeGrid, combined_type, elementary_placements, elementary_type, finish_plan, nearest_variants};
 use crate::density::{DensityMap, Mapping};
 use crate::matching::error::{LEVELS, error_scale, gradients, quantise};
 use crate::matching::{Candidates, QuantisedMap, Ranking, ScoreParams, Scorer};
-use crate::plan::{Placement, Plan};
+use crate::plan::{DEFAULT_SIGMA, Placement, Plan};
 use crate::tile::rotate_square;
 use crate::tileset::generate::Generator;
 use crate::tileset::{CombinedTile, TileSet, rotate};
@@ -56,7 +58,7 @@ pub struct MultiScaleOptions {
     pub order: Order,
     /// Dynamic generation: clusters per level (0 = off).
     pub dynamic: usize,
-    /// Budget on distinct tile types in the plan; dynamic generation stops before exceeding it.
+    /// Budget on distinct tile types in the plan, all sizes together (see [`super::budget`]).
     pub max_types: Option<usize>,
     /// Cells that only elementary tiles may cover (a saliency mask), row-major.
     pub keep_fine: Option<Vec<bool>>,
@@ -65,6 +67,10 @@ pub struct MultiScaleOptions {
     pub score: ScoreParams,
     pub generator: Generator,
     pub seed: u64,
+    /// What the elementary level minimises.
+    pub objective: Objective,
+    /// The perceived error's Gaussian, in cells (reported in the stats under either objective).
+    pub sigma: f64,
 }
 
 impl Default for MultiScaleOptions {
@@ -81,6 +87,8 @@ impl Default for MultiScaleOptions {
             score: ScoreParams::default(),
             generator: Generator::Exact,
             seed: 0,
+            objective: Objective::Cell,
+            sigma: DEFAULT_SIGMA,
         }
     }
 }
@@ -105,6 +113,8 @@ struct Partial {
     covered: Vec<bool>,
     /// Unit edges fixed by placed tiles ([`FREE`] elsewhere).
     fixed: EdgeGrid,
+    /// Density of each covered cell.
+    density: Vec<f64>,
     placements: Vec<Placement>,
 }
 
@@ -113,7 +123,8 @@ impl Partial {
         let mut fixed = EdgeGrid::new(cols, rows);
         fixed.h.fill(FREE);
         fixed.v.fill(FREE);
-        Partial { cols, rows, covered: vec![false; cols * rows], fixed, placements: Vec::new() }
+        let cells = cols * rows;
+        Partial { cols, rows, covered: vec![false; cells], fixed, density: vec![0.0; cells], placements: Vec::new() }
     }
 
     /// The unit-edge slots along each side of the k x k square at (x, y): north, east, south, west.
@@ -137,7 +148,8 @@ impl Partial {
         (0..4).all(|d| slots[d].iter().all(|&s| matches!(*self.edge(s), e if e == FREE || e == sides[d])))
     }
 
-    fn place(&mut self, x: usize, y: usize, k: usize, sides: [u8; 4], p: Placement) {
+    /// Places a tile with these sides and (rotated) cell densities.
+    fn place(&mut self, x: usize, y: usize, k: usize, sides: [u8; 4], density: &[f64], p: Placement) {
         let slots = self.side_slots(x, y, k);
         for d in 0..4 {
             for &s in &slots[d] {
@@ -146,6 +158,7 @@ impl Partial {
         }
         for i in 0..k {
             self.covered[(y + i) * self.cols + x..][..k].iter_mut().for_each(|c| *c = true);
+            self.density[(y + i) * self.cols + x..][..k].copy_from_slice(&density[i * k..][..k]);
         }
         self.placements.push(p);
     }
@@ -201,7 +214,7 @@ fn place_level(
             used.insert(tile.id.clone(), tile.clone());
         }
         let p = Placement { type_id: tile.id.clone(), col: x, row: y, rotation: m.rotation };
-        partial.place(x, y, k, m.sides, p);
+        partial.place(x, y, k, m.sides, &rotate_square(&tile.density, k, m.rotation), p);
     }
     left
 }
@@ -235,7 +248,7 @@ fn free_superpixels(
 }
 
 /// Tiles `map` with the elementary and combined tiles of `set` (plus dynamic ones), ranking
-/// candidates with `scorer`.
+/// candidates with `scorer`, within `opts.max_types` types when it is set (see [`super::budget`]).
 pub fn tile_multiscale(
     set: &TileSet,
     map: &DensityMap,
@@ -243,6 +256,35 @@ pub fn tile_multiscale(
     opts: &MultiScaleOptions,
     scorer: &dyn Scorer,
 ) -> (Plan, Vec<LevelReport>) {
+    let first = tile_levels(set, map, mapping, opts, scorer);
+    match opts.max_types {
+        Some(budget) => within_budget(
+            first,
+            budget,
+            |restricted| {
+                let opts = MultiScaleOptions { dynamic: 0, max_types: None, ..opts.clone() };
+                tile_levels(restricted, map, mapping, &opts, scorer)
+            },
+            set,
+        ),
+        None => (first.plan, first.levels),
+    }
+}
+
+/// One pass of the levels: the plan, what each level did, and the combined tiles it used.
+pub(super) struct Levels {
+    pub plan: Plan,
+    pub levels: Vec<LevelReport>,
+    pub used: Vec<CombinedTile>,
+}
+
+fn tile_levels(
+    set: &TileSet,
+    map: &DensityMap,
+    mapping: Mapping,
+    opts: &MultiScaleOptions,
+    scorer: &dyn Scorer,
+) -> Levels {
     let qmap = QuantisedMap::new(map);
     let mut partial = Partial::new(map.cols, map.rows);
     // The combined tiles placed so far, by id.
@@ -275,13 +317,7 @@ pub fn tile_multiscale(
         let left = place_level(&mut partial, &tiles, &meta, &ranking, &mut used, k, &psi_of, &visit);
         let placed = partial.placements.len() - before;
         let mut report = LevelReport { k, placed, dynamic_types: 0, dynamic_placed: 0 };
-        let budget = opts.max_types.map(|t| {
-            // Types already used, plus every type the smaller levels could still use.
-            let smaller: usize =
-                opts.sizes.iter().filter(|&&s| s < k && s > 1).map(|&s| set.combined_of(s).count()).sum();
-            t.saturating_sub(used.len() + smaller + set.elementary.len())
-        });
-        let groups = budget.map_or(opts.dynamic, |b| b.min(opts.dynamic));
+        let groups = opts.dynamic;
         if groups > 0 && !left.is_empty() {
             let params = DynamicParams {
                 groups,
@@ -309,11 +345,17 @@ pub fn tile_multiscale(
     if opts.strategy == Strategy::Optimize {
         edges = optimize_edges(&cost, set.colors(), Some(&constraints), edges, &OptimizeOptions::default());
     }
-    let elementary = elementary_placements(set, &edges, Some(&constraints.active));
+    let mut variants = nearest_variants(set, map, &edges);
+    if opts.objective == Objective::Perceived {
+        refine_perceived(set, map, opts.sigma, Some(&constraints), &partial.density, &mut edges, &mut variants);
+    }
+    let elementary = elementary_placements(set, &edges, &variants, Some(&constraints.active));
     reports.push(LevelReport { k: 1, placed: elementary.len(), dynamic_types: 0, dynamic_placed: 0 });
     let mut types: Vec<_> = used.values().map(|t| combined_type(set, t)).collect();
     types.sort_by(|a, b| b.size.cmp(&a.size).then(a.id.cmp(&b.id)));
     types.extend(set.elementary.iter().map(elementary_type));
-    let placements = partial.placements.into_iter().chain(elementary.into_iter().map(|(_, p)| p)).collect();
-    (finish_plan(set, map, mapping, types, placements), reports)
+    let placements = partial.placements.into_iter().chain(elementary).collect();
+    let mut used: Vec<CombinedTile> = used.into_values().collect();
+    used.sort_by(|a, b| a.id.cmp(&b.id));
+    Levels { plan: finish_plan(set, map, mapping, types, placements, opts.sigma), levels: reports, used }
 }

@@ -7,24 +7,29 @@
 //! - [`optimize`]: a global optimiser of the same objective (the sum of cell errors is a Markov
 //!   random field on the edges), exact dynamic programming along rows and columns in turn.
 
+mod allocate;
 mod assemble;
+mod budget;
 mod dynamic;
 mod edges;
 mod hierarchical;
 mod optimize;
+mod perceived;
 mod psi;
 mod scanline;
 
-pub use assemble::{combined_type, elementary_placements, elementary_type, finish_plan};
+pub use allocate::{Allocated, CAP_STEP, MAX_ALLOCATED_VARIANTS, allocate};
+pub use assemble::{combined_type, elementary_placements, elementary_type, finish_plan, nearest_variants};
 pub use dynamic::kmeans;
 pub use edges::EdgeGrid;
 pub use hierarchical::{LevelReport, MultiScaleOptions, Order, Strategy, tile_multiscale};
 pub use optimize::{CellCost, Constraints, DensityCost, FREE, OptimizeOptions, optimize, optimize_edges};
-pub use psi::{PSI_MAX, PsiTarget, Tiled, search_psi, tile_at};
+pub use perceived::{Objective, refine_perceived};
+pub use psi::{PSI_MAX, PsiTarget, Tiled, objective_error, search_psi, tile_at};
 pub use scanline::{scanline, scanline_edges};
 
 use crate::density::{DensityMap, Mapping};
-use crate::plan::Plan;
+use crate::plan::{DEFAULT_SIGMA, Plan};
 use crate::tileset::TileSet;
 
 /// Tiles `map` with elementary tiles only.
@@ -36,9 +41,9 @@ pub fn tile_single_scale(set: &TileSet, map: &DensityMap, strategy: Strategy) ->
     }
 }
 
-/// The plan of a single-scale tiling: one RES tile per cell.
+/// The plan of a single-scale tiling: one elementary tile per cell, the variant nearest its target.
 pub fn single_scale_plan(set: &TileSet, map: &DensityMap, mapping: Mapping, edges: &EdgeGrid) -> Plan {
-    let placements = elementary_placements(set, edges, None).into_iter().map(|(_, p)| p).collect();
+    let placements = elementary_placements(set, edges, &nearest_variants(set, map, edges), None);
     let types = set.elementary.iter().map(elementary_type).collect();
-    finish_plan(set, map, mapping, types, placements)
+    finish_plan(set, map, mapping, types, placements, DEFAULT_SIGMA)
 }

@@ -1,7 +1,7 @@
 //! Choosing psi for a budget (section 6, "Parameters"): binary search over psi for the smallest
 //! error within a piece budget, or the fewest pieces within an error bound.
 
-use super::{LevelReport, MultiScaleOptions, tile_multiscale};
+use super::{LevelReport, MultiScaleOptions, Objective, tile_multiscale};
 use crate::density::{DensityMap, Mapping};
 use crate::matching::Scorer;
 use crate::plan::Plan;
@@ -16,7 +16,8 @@ const STEPS: usize = 14;
 pub enum PsiTarget {
     /// At most this many pieces, with the smallest psi (hence error) that reaches it.
     Pieces(usize),
-    /// Mean error at most this, with the largest psi (hence fewest pieces) that keeps it.
+    /// Error (of the objective, see [`objective_error`]) at most this, with the largest psi (hence
+    /// fewest pieces) that keeps it.
     Error(f64),
 }
 
@@ -25,6 +26,14 @@ pub struct Tiled {
     pub psi: f64,
     pub plan: Plan,
     pub levels: Vec<LevelReport>,
+}
+
+/// The error an objective minimises: the mean cell error or the perceived error.
+pub fn objective_error(plan: &Plan, objective: Objective) -> f64 {
+    match objective {
+        Objective::Cell => plan.stats.mean_error,
+        Objective::Perceived => plan.stats.perceived_error.unwrap_or(f64::NAN),
+    }
 }
 
 /// Tiles at `psi`.
@@ -53,7 +62,7 @@ pub fn search_psi(
 ) -> Tiled {
     let meets = |t: &Tiled| match target {
         PsiTarget::Pieces(n) => t.plan.stats.pieces["total"] <= n,
-        PsiTarget::Error(e) => t.plan.stats.mean_error <= e,
+        PsiTarget::Error(e) => objective_error(&t.plan, opts.objective) <= e,
     };
     let at = |psi: f64| tile_at(set, map, mapping, opts, scorer, psi);
     // Pieces fall and the error grows as psi grows: a piece budget is easiest to meet at PSI_MAX
