@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 use super::tileset::TileSetOpts;
 use wangfab::density::{DensityMap, LoadOptions, density_map, load_field};
 use wangfab::matching::ScoreParams;
-use wangfab::tiling::{MultiScaleOptions, Order, Strategy};
+use wangfab::plan::{DEFAULT_SIGMA, MAX_SIGMA};
+use wangfab::tiling::{MultiScaleOptions, Objective, Order, Strategy};
 
 #[derive(clap::Args)]
 pub struct MultiScaleArgs {
@@ -17,7 +18,8 @@ pub struct MultiScaleArgs {
     /// Dynamic tile generation: clusters (new types) per level; 0 turns it off.
     #[arg(long, default_value_t = 8)]
     pub dynamic: usize,
-    /// Budget on distinct tile types in the plan (dynamic generation stops before exceeding it).
+    /// Budget on distinct tile types in the plan, all sizes together (elementary variants, 2x2,
+    /// 4x4, dynamic); with --target-pieces, also chooses the variants per class.
     #[arg(long)]
     pub max_types: Option<usize>,
     /// Saliency mask (any image, same framing as the input): dark cells get 1x1 tiles only.
@@ -29,6 +31,13 @@ pub struct MultiScaleArgs {
     /// Mean gradient magnitude below which a superpixel is uniform (weight set 0.2/0.6/0.2).
     #[arg(long, default_value_t = 0.04)]
     pub gradient_threshold: f64,
+    /// What the elementary level minimises: the cell error or the perceived (Gaussian-filtered)
+    /// error.
+    #[arg(long, value_enum, default_value_t = Objective::Cell)]
+    pub objective: Objective,
+    /// The perceived error's Gaussian, in cells (reported in the stats under either objective).
+    #[arg(long, default_value_t = DEFAULT_SIGMA)]
+    pub sigma: f64,
 }
 
 impl Default for MultiScaleArgs {
@@ -43,6 +52,8 @@ impl Default for MultiScaleArgs {
             keep_fine: None,
             adaptive_psi: o.adaptive_psi,
             gradient_threshold: o.score.gradient_threshold,
+            objective: o.objective,
+            sigma: o.sigma,
         }
     }
 }
@@ -63,6 +74,9 @@ impl MultiScaleArgs {
                 Err(anyhow::anyhow!("--{name} {v} must be a number in [0, 1]"))
             }
         };
+        if !(self.sigma.is_finite() && (0.0..=MAX_SIGMA).contains(&self.sigma)) {
+            anyhow::bail!("--sigma {} must be a number of cells in [0, {MAX_SIGMA}]", self.sigma);
+        }
         let keep_fine = match &self.keep_fine {
             Some(path) => Some(fine_mask(path, cols, rows)?),
             None => None,
@@ -82,6 +96,8 @@ impl MultiScaleArgs {
             },
             generator: tileset.generator,
             seed: tileset.seed,
+            objective: self.objective,
+            sigma: self.sigma,
         })
     }
 }

@@ -75,6 +75,9 @@ pub fn print_summary(plan: &Plan, times: &[(&'static str, Duration)], written: &
     println!("  reduction  {:.1}%", 100.0 * s.reduction);
     println!("  mean error {:.2}%", 100.0 * s.mean_error);
     println!("  max error  {:.2}%", 100.0 * s.max_error);
+    if let Some(p) = s.perceived_error {
+        println!("  perceived  {:.2}% (Gaussian sigma {} cells)", 100.0 * p, s.sigma);
+    }
     println!("  time       {}", format_times(times));
     for p in written {
         println!("  wrote      {}", p.display());

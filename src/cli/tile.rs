@@ -13,7 +13,8 @@ use super::tileset::TileSetOpts;
 use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
 use wangfab::gpu::{DeviceChoice, select_scorer};
 use wangfab::plan::validate;
-use wangfab::tiling::{PsiTarget, search_psi, tile_at};
+use wangfab::tileset::{TileSet, TileSetParams};
+use wangfab::tiling::{PsiTarget, allocate, search_psi, tile_at};
 
 /// The sample tiled by a bare `wangfab` (Greek coins, Brooklyn Museum, no known copyright).
 const SAMPLE: &[u8] = include_bytes!("../../examples/sample.png");
@@ -86,6 +87,13 @@ pub fn load_grid(
     Ok((field, rows))
 }
 
+/// Where the tiles come from: a tile set, or the type allocation search (`--max-types` with
+/// `--target-pieces`, no `--variants` or `--tileset`), which builds its own.
+enum Source {
+    Set(TileSet),
+    Allocate { types: usize, pieces: usize, params: TileSetParams },
+}
+
 pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     check_px(args.px)?;
     if args.export {
@@ -94,8 +102,18 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let mut times = Vec::new();
     let (field, rows) = stage(&mut times, "load", || load_grid(&args.image, args.values, args.cols, args.rows))?;
     let opts = args.multiscale.options(&args.tileset, args.psi, args.cols, rows)?;
-    let set = stage(&mut times, "tile set", || args.tileset.load_or_build())?;
-    let mapping = Mapping { mode: args.range, range: set.params.density_range };
+    // A type budget with a piece budget and no tile set given: the allocation search builds them.
+    let source = match (opts.max_types, args.target_pieces) {
+        (Some(types), Some(pieces)) if args.tileset.tileset.is_none() && args.tileset.variants.is_none() => {
+            Source::Allocate { types, pieces, params: args.tileset.params()? }
+        }
+        _ => Source::Set(stage(&mut times, "tile set", || args.tileset.load_or_build())?),
+    };
+    let range = match &source {
+        Source::Allocate { params, .. } => params.density_range,
+        Source::Set(set) => set.params.density_range,
+    };
+    let mapping = Mapping { mode: args.range, range };
     let map = density_map(&field, args.cols, rows, mapping);
     // Fail on an unusable output folder before any work (it stays empty until the end).
     std::fs::create_dir_all(&args.out)
@@ -109,10 +127,31 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         (None, Some(e)) => anyhow::bail!("--target-error {e} must be a non-negative number"),
         (None, None) => None,
     };
-    let tiled = stage(&mut times, "tiling", || match target {
-        Some(t) => search_psi(&set, &map, mapping, &opts, scorer, t),
-        None => tile_at(&set, &map, mapping, &opts, scorer, opts.psi),
-    });
+    let tiled = match source {
+        Source::Set(set) => stage(&mut times, "tiling", || match target {
+            Some(t) => search_psi(&set, &map, mapping, &opts, scorer, t),
+            None => tile_at(&set, &map, mapping, &opts, scorer, opts.psi),
+        }),
+        Source::Allocate { types, pieces, params } => {
+            let generator = (args.tileset.generator, args.tileset.seed);
+            let a = stage(&mut times, "allocation", || {
+                allocate(&params, &map, mapping, &opts, scorer, (types, pieces), generator)
+            })?;
+            let t = &a.tiled.plan.stats.types;
+            let of = |k: &str| t.get(k).copied().unwrap_or(0);
+            println!(
+                "wangfab: allocation for {types} types and {pieces} pieces ({} tried): {} variant(s) per class, \
+                 cap {} -> types 1x1 {}, 2x2 {}, 4x4 {}",
+                a.tried.len(),
+                a.variants,
+                a.cap,
+                of("1"),
+                of("2"),
+                of("4")
+            );
+            a.tiled
+        }
+    };
     let plan = tiled.plan;
     validate(&plan).map_err(|e| anyhow::anyhow!("internal error: the plan does not validate: {e}"))?;
     let px = pixels_per_cell(args.px, &plan);

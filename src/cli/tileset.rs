@@ -19,7 +19,7 @@ const PAPER_WIDTHS: [f64; 3] = [0.034, 0.26, 0.627];
 #[derive(clap::Args)]
 pub struct TileSetOpts {
     /// Reuse a tile set written by `wangfab tileset` instead of building one.
-    #[arg(long, conflicts_with_all = ["colors", "min_feature"])]
+    #[arg(long, conflicts_with_all = ["colors", "min_feature", "variants"])]
     pub tileset: Option<PathBuf>,
     /// Edge colours (segment widths) [default: 3].
     #[arg(long)]
@@ -27,6 +27,10 @@ pub struct TileSetOpts {
     /// Thinnest black band / smallest hole, in tile sides [default: 0.03].
     #[arg(long)]
     pub min_feature: Option<f64>,
+    /// Interior variants per boundary class (same edges, other densities; 1 = the paper's RES)
+    /// [default: 1].
+    #[arg(long)]
+    pub variants: Option<usize>,
     /// Tile sizes: 1 (elementary) and combined k x k sizes (section 4.3).
     #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
     pub sizes: Vec<usize>,
@@ -44,6 +48,7 @@ impl Default for TileSetOpts {
             tileset: None,
             colors: None,
             min_feature: None,
+            variants: None,
             sizes: vec![1, 2, 4],
             generator: Generator::Exact,
             seed: 0,
@@ -62,6 +67,9 @@ impl TileSetOpts {
                 anyhow::bail!("--min-feature {m} must be a number in (0, 0.2)");
             }
             p.min_feature = m;
+        }
+        if let Some(v) = self.variants {
+            p.variants = v;
         }
         Ok(p)
     }

@@ -8,6 +8,6 @@ mod render;
 mod staged;
 
 pub use maps::{write_error_map, write_placement_map};
-pub use plot::{SweepPoint, write_sweep_plot};
+pub use plot::{ParetoCurve, SweepPoint, write_pareto_plot, write_sweep_plot};
 pub use render::{CellTiles, CpuHalftone, line_bytes, render_cells, write_halftone, write_halftone_with};
 pub use staged::Staged;

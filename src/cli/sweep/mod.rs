@@ -1,4 +1,7 @@
-//! `wangfab sweep IMAGE --psi A:B:N`: tilings over a range of psi, as a CSV and a trade-off plot.
+//! `wangfab sweep IMAGE --psi A:B:N`: tilings over a range of psi, as a CSV and a trade-off plot;
+//! with `--types` and `--pieces`, the Pareto fronts of a grid of budgets ([`pareto`]).
+
+mod pareto;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -23,6 +26,13 @@ pub struct SweepArgs {
     /// psi range FROM:TO:STEPS (inclusive, STEPS >= 2).
     #[arg(long, default_value = "0.02:0.3:15")]
     pub psi: String,
+    /// Type budgets: sweep the grid of (types, pieces) budgets instead of psi, each tiling by the
+    /// type allocation search, and write the Pareto fronts (pareto.csv, pareto.png).
+    #[arg(long, value_delimiter = ',', requires = "pieces")]
+    pub types: Option<Vec<usize>>,
+    /// Piece budgets FROM:TO:STEPS for --types (inclusive, evenly spaced).
+    #[arg(long, requires = "types")]
+    pub pieces: Option<String>,
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     #[arg(long, value_enum, default_value_t = InputValues::Auto)]
@@ -48,7 +58,22 @@ fn parse_range(s: &str) -> anyhow::Result<Vec<f64>> {
     Ok((0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect())
 }
 
+fn parse_pieces(s: &str) -> anyhow::Result<Vec<usize>> {
+    let bad = || anyhow::anyhow!("--pieces {s:?} must be FROM:TO:STEPS with 1 <= FROM <= TO and STEPS >= 2");
+    let parts: Vec<&str> = s.split(':').collect();
+    let [a, b, n] = parts[..] else { return Err(bad()) };
+    let parse = |x: &str| x.parse::<usize>().map_err(|_| bad());
+    let (a, b, n) = (parse(a)?, parse(b)?, parse(n)?);
+    if !(1 <= a && a <= b && (2..=100).contains(&n)) {
+        return Err(bad());
+    }
+    Ok((0..n).map(|i| a + (b - a) * i / (n - 1)).collect())
+}
+
 pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
+    if let (Some(types), Some(pieces)) = (&args.types, &args.pieces) {
+        return pareto::run(&args, types, &parse_pieces(pieces)?);
+    }
     let psis = parse_range(&args.psi)?;
     let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows)?;
     let opts = args.multiscale.options(&args.tileset, psis[0], args.cols, rows)?;
