@@ -45,7 +45,8 @@ pub struct TileArgs {
     /// Pick psi by binary search: the smallest error with at most N pieces.
     #[arg(long, conflicts_with = "target_error")]
     pub target_pieces: Option<usize>,
-    /// Pick psi by binary search: the fewest pieces with mean error at most E.
+    /// Pick psi by binary search: the fewest pieces with error at most E (the mean cell error, or
+    /// the perceived error under --objective perceived).
     #[arg(long)]
     pub target_error: Option<f64>,
     /// Where the matching kernel and the halftone renderer run.
