@@ -124,8 +124,10 @@ impl CellCost for DensityCost<'_> {
     #[inline]
     fn cost(&self, c: usize, r: usize, tuple: usize) -> f32 {
         let t = self.map.density[r * self.map.cols + c];
-        let v = self.variants;
-        self.dens[tuple * v..][..v].iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs()))
+        match self.variants {
+            1 => (t - self.dens[tuple]).abs(),
+            v => self.dens[tuple * v..][..v].iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs())),
+        }
     }
 }
 
