@@ -3,8 +3,9 @@
 //!
 //! A tiling that uses more types is trimmed: the combined types that cover the fewest cells are
 //! dropped (they buy the least: each covers few cells that elementary tiles then take), the
-//! allowance being the budget less the elementary types used, and the map is tiled again with the kept ones only (dynamic tiles
-//! among them); a few rounds settle the elementary count, which shifts as combined tiles go.
+//! allowance being the budget less the elementary types used, and the map is tiled again with
+//! the kept ones only (dynamic tiles among them); a few rounds settle the elementary count, which
+//! shifts as combined tiles go.
 
 use std::collections::HashMap;
 
