@@ -33,4 +33,7 @@ pub enum Error {
     /// A parameter outside its range.
     #[error("{0}")]
     Param(String),
+    /// A budget (pieces, types, error) that no tiling found meets; says the least that can be met.
+    #[error("{0}")]
+    Budget(String),
 }

@@ -8,10 +8,24 @@ use wangfab::matching::ScoreParams;
 use wangfab::plan::{DEFAULT_SIGMA, MAX_SIGMA};
 use wangfab::tiling::{MultiScaleOptions, Objective, Order, Strategy};
 
+/// The tiling engine: the rate-distortion tiler, or the psi pipeline with the global optimiser or
+/// as in the paper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Engine {
+    /// Minimise cell error + lambda x pieces (issue 12); budgets by searching lambda.
+    Rd,
+    /// The psi pipeline, large tiles best-error-first, free unit edges by the global optimiser.
+    Optimize,
+    /// The paper's psi pipeline: large tiles in raster order, elementary tiles by scanline.
+    #[value(alias = "scanline")]
+    Paper,
+}
+
 #[derive(clap::Args)]
 pub struct MultiScaleArgs {
-    #[arg(long, value_enum, default_value_t = Strategy::Optimize)]
-    pub strategy: Strategy,
+    /// Tiling engine [default: rd, or optimize when --psi is given].
+    #[arg(long, value_enum)]
+    pub strategy: Option<Engine>,
     /// Visiting order of the large-tile levels (`--strategy paper` always uses raster).
     #[arg(long, value_enum, default_value_t = Order::BestFirst)]
     pub order: Order,
@@ -45,7 +59,7 @@ impl Default for MultiScaleArgs {
     fn default() -> Self {
         let o = MultiScaleOptions::default();
         MultiScaleArgs {
-            strategy: o.strategy,
+            strategy: None,
             order: o.order,
             dynamic: o.dynamic,
             max_types: o.max_types,
@@ -59,6 +73,11 @@ impl Default for MultiScaleArgs {
 }
 
 impl MultiScaleArgs {
+    /// The engine asked for: `--strategy`, else the psi pipeline when a psi is given, else rd.
+    pub fn engine(&self, psi: Option<f64>) -> Engine {
+        self.strategy.unwrap_or(if psi.is_some() { Engine::Optimize } else { Engine::Rd })
+    }
+
     /// Library options for a `cols x rows` grid at threshold `psi`.
     pub fn options(
         &self,
@@ -84,7 +103,10 @@ impl MultiScaleArgs {
         Ok(MultiScaleOptions {
             sizes: tileset.sizes()?,
             psi: unit("psi", psi)?,
-            strategy: self.strategy,
+            strategy: match self.strategy {
+                Some(Engine::Paper) => Strategy::Paper,
+                _ => Strategy::Optimize,
+            },
             order: self.order,
             dynamic: self.dynamic,
             max_types: self.max_types,

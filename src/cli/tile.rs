@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 
 use super::export::{ExportOpts, write as write_export};
-use super::multiscale::MultiScaleArgs;
+use super::multiscale::{Engine, MultiScaleArgs};
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use super::tileset::TileSetOpts;
@@ -14,7 +14,8 @@ use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, Rang
 use wangfab::gpu::{DeviceChoice, select_scorer};
 use wangfab::plan::validate;
 use wangfab::tileset::{TileSet, TileSetParams};
-use wangfab::tiling::{PsiTarget, allocate, search_psi, tile_at};
+use wangfab::tiling::rd::{Aim, LAMBDA_MAX, tile_rd};
+use wangfab::tiling::{PsiTarget, Tiled, allocate, search_psi, tile_at};
 
 /// The sample tiled by a bare `wangfab` (Greek coins, Brooklyn Museum, no known copyright).
 const SAMPLE: &[u8] = include_bytes!("../../examples/sample.png");
@@ -39,14 +40,19 @@ pub struct TileArgs {
     /// What the input's values are.
     #[arg(long, value_enum, default_value_t = InputValues::Auto)]
     pub values: InputValues,
-    /// Matching threshold psi: the largest Eq. 1 error a 2x2 or 4x4 tile may have.
-    #[arg(long, default_value_t = 0.08)]
-    pub psi: f64,
-    /// Pick psi by binary search: the smallest error with at most N pieces.
+    /// Matching threshold psi of the psi pipeline: the largest Eq. 1 error a 2x2 or 4x4 tile may
+    /// have [default: 0.08]; selects the psi pipeline unless --strategy is given.
+    #[arg(long)]
+    pub psi: Option<f64>,
+    /// The rate-distortion tiler's price of one piece, in units of cell error [default: 0.02].
+    #[arg(long)]
+    pub lambda: Option<f64>,
+    /// At most N pieces, with the least error found (lambda, or psi, searched); below the fewest
+    /// possible (every aligned superpixel at its largest size) a one-line error names it.
     #[arg(long, conflicts_with = "target_error")]
     pub target_pieces: Option<usize>,
-    /// Pick psi by binary search: the fewest pieces with error at most E (the mean cell error, or
-    /// the perceived error under --objective perceived).
+    /// The fewest pieces found with error at most E (the mean cell error, or the perceived error
+    /// under --objective perceived).
     #[arg(long)]
     pub target_error: Option<f64>,
     /// Where the matching kernel and the halftone renderer run.
@@ -62,6 +68,17 @@ pub struct TileArgs {
     pub export: bool,
     #[command(flatten)]
     pub fab: ExportOpts,
+}
+
+/// The rate-distortion tiler's default price of a piece.
+pub const DEFAULT_LAMBDA: f64 = 0.02;
+/// The psi pipeline's default threshold.
+pub const DEFAULT_PSI: f64 = 0.08;
+
+/// Variants per class for a type budget of `types` with the rate-distortion tiler (measured on
+/// the shipped images at 90 types: two variants beat one and three at 1000 and 2000 pieces).
+pub fn variants_for(types: usize) -> usize {
+    (types / 45).clamp(1, 3)
 }
 
 /// Rows for `cols` columns that keep the input's aspect ratio.
@@ -102,11 +119,31 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     }
     let mut times = Vec::new();
     let (field, rows) = stage(&mut times, "load", || load_grid(&args.image, args.values, args.cols, args.rows))?;
-    let opts = args.multiscale.options(&args.tileset, args.psi, args.cols, rows)?;
-    // A type budget with a piece budget and no tile set given: the allocation search builds them.
+    let engine = args.multiscale.engine(args.psi);
+    if engine != Engine::Rd && args.lambda.is_some() {
+        anyhow::bail!("--lambda prices pieces for --strategy rd, not {engine:?}");
+    }
+    let opts = args.multiscale.options(&args.tileset, args.psi.unwrap_or(DEFAULT_PSI), args.cols, rows)?;
+    let target = match (args.target_pieces, args.target_error) {
+        (Some(n), _) => Some(PsiTarget::Pieces(n)),
+        (None, Some(e)) if e.is_finite() && e >= 0.0 => Some(PsiTarget::Error(e)),
+        (None, Some(e)) => anyhow::bail!("--target-error {e} must be a non-negative number"),
+        (None, None) => None,
+    };
+    let lambda = args.lambda.unwrap_or(DEFAULT_LAMBDA);
+    if !(lambda.is_finite() && (0.0..=LAMBDA_MAX).contains(&lambda)) {
+        anyhow::bail!("--lambda {lambda} must be a number in [0, {LAMBDA_MAX}]");
+    }
+    // A type budget with a piece budget and no tile set given: the psi pipeline's allocation
+    // search builds them; the rate-distortion tiler takes variants by the budget.
+    let free_set = args.tileset.tileset.is_none() && args.tileset.variants.is_none();
     let source = match (opts.max_types, args.target_pieces) {
-        (Some(types), Some(pieces)) if args.tileset.tileset.is_none() && args.tileset.variants.is_none() => {
+        (Some(types), Some(pieces)) if free_set && engine != Engine::Rd => {
             Source::Allocate { types, pieces, params: args.tileset.params()? }
+        }
+        (Some(types), _) if free_set => {
+            let params = TileSetParams { variants: variants_for(types), ..args.tileset.params()? };
+            Source::Set(stage(&mut times, "tile set", || args.tileset.build_with(params))?)
         }
         _ => Source::Set(stage(&mut times, "tile set", || args.tileset.load_or_build())?),
     };
@@ -122,13 +159,23 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let (scorer, device_line) = select_scorer(args.device)?;
     println!("wangfab: {device_line}");
     let scorer = scorer.as_ref();
-    let target = match (args.target_pieces, args.target_error) {
-        (Some(n), _) => Some(PsiTarget::Pieces(n)),
-        (None, Some(e)) if e.is_finite() && e >= 0.0 => Some(PsiTarget::Error(e)),
-        (None, Some(e)) => anyhow::bail!("--target-error {e} must be a non-negative number"),
-        (None, None) => None,
-    };
     let tiled = match source {
+        Source::Set(set) if engine == Engine::Rd => {
+            let aim = match target {
+                Some(PsiTarget::Pieces(n)) => Aim::Pieces(n),
+                Some(PsiTarget::Error(e)) => Aim::Error(e),
+                None => Aim::Lambda(lambda),
+            };
+            let r = stage(&mut times, "tiling", || tile_rd(&set, &map, mapping, &opts, scorer, aim))?;
+            let mu = r.mu.map_or(String::new(), |m| format!(", mu {m:.4} (types within {})", opts.max_types.unwrap_or(0)));
+            println!(
+                "wangfab: rate-distortion tiling, {} variant(s) per class, lambda {:.5}{mu}, {} dynamic types generated",
+                set.variants(),
+                r.lambda,
+                r.dynamic_types
+            );
+            Tiled { psi: f64::NAN, plan: r.plan, levels: Vec::new() }
+        }
         Source::Set(set) => stage(&mut times, "tiling", || match target {
             Some(t) => search_psi(&set, &map, mapping, &opts, scorer, t),
             None => tile_at(&set, &map, mapping, &opts, scorer, opts.psi),
@@ -157,13 +204,15 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     validate(&plan).map_err(|e| anyhow::anyhow!("internal error: the plan does not validate: {e}"))?;
     let px = pixels_per_cell(args.px, &plan);
     let written = write_outputs(&plan, &args.out, px, true, args.device, &mut times)?;
-    println!(
-        "wangfab: {} -> {:?} tiling, sizes {:?}, psi {:.4}",
-        args.image.display(),
-        opts.strategy,
-        opts.sizes,
-        tiled.psi
-    );
+    if engine != Engine::Rd {
+        println!(
+            "wangfab: {} -> {:?} tiling, sizes {:?}, psi {:.4}",
+            args.image.display(),
+            engine,
+            opts.sizes,
+            tiled.psi
+        );
+    }
     for l in tiled.levels.iter().filter(|l| l.k > 1) {
         println!(
             "  level {}x{}   {} pieces, dynamic: +{} types, +{} pieces",
@@ -191,7 +240,8 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         image: path,
         cols: 100,
         rows: None,
-        psi: 0.08,
+        psi: None,
+        lambda: None,
         target_pieces: None,
         target_error: None,
         device: DeviceChoice::Auto,

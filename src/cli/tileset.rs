@@ -86,15 +86,22 @@ impl TileSetOpts {
     }
 
     pub fn load_or_build(&self) -> anyhow::Result<TileSet> {
-        let sizes = self.sizes()?;
-        let mut set = match &self.tileset {
+        match &self.tileset {
             Some(path) => {
                 let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-                TileSet::from_json(path, &text)?
+                self.with_rcs(TileSet::from_json(path, &text)?)
             }
-            None => TileSet::build(self.params()?)?,
-        };
-        set.add_rcs(&sizes, self.generator, self.seed);
+            None => self.build_with(self.params()?),
+        }
+    }
+
+    /// The set of `params` with the combined tiles of `--sizes`.
+    pub fn build_with(&self, params: TileSetParams) -> anyhow::Result<TileSet> {
+        self.with_rcs(TileSet::build(params)?)
+    }
+
+    fn with_rcs(&self, mut set: TileSet) -> anyhow::Result<TileSet> {
+        set.add_rcs(&self.sizes()?, self.generator, self.seed);
         Ok(set)
     }
 }

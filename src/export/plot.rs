@@ -56,7 +56,8 @@ pub fn write_sweep_plot(points: &[SweepPoint], dest: &Path, staged: &mut Staged)
 /// budget beats in both.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParetoCurve {
-    pub types: usize,
+    /// The type budget (`None`: no budget).
+    pub types: Option<usize>,
     pub points: Vec<(usize, f64)>,
 }
 
@@ -81,7 +82,7 @@ fn draw_pareto(curves: &[ParetoCurve], label: &str, buf: &mut [u8]) -> Result<()
         let pts: Vec<(f64, f64)> = c.points.iter().map(|&(p, e)| (p as f64, e * 100.0)).collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))?
-            .label(format!("{} types", c.types))
+            .label(c.types.map_or("no type budget".into(), |t| format!("{t} types")))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
     }

@@ -16,6 +16,7 @@ mod hierarchical;
 mod optimize;
 mod perceived;
 mod psi;
+pub mod rd;
 mod scanline;
 
 pub use allocate::{Allocated, CAP_STEP, MAX_ALLOCATED_VARIANTS, allocate};
@@ -26,6 +27,7 @@ pub use hierarchical::{LevelReport, MultiScaleOptions, Order, Strategy, tile_mul
 pub use optimize::{CellCost, Constraints, DensityCost, FREE, OptimizeOptions, optimize, optimize_edges};
 pub use perceived::{Objective, refine_perceived};
 pub use psi::{PSI_MAX, PsiTarget, Tiled, objective_error, search_psi, tile_at};
+use psi::search_psi_steps;
 pub use scanline::{scanline, scanline_edges};
 
 use crate::density::{DensityMap, Mapping};

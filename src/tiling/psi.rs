@@ -60,6 +60,19 @@ pub fn search_psi(
     scorer: &dyn Scorer,
     target: PsiTarget,
 ) -> Tiled {
+    search_psi_steps(set, map, mapping, opts, scorer, target, STEPS)
+}
+
+/// [`search_psi`] with `steps` bisection steps.
+pub(crate) fn search_psi_steps(
+    set: &TileSet,
+    map: &DensityMap,
+    mapping: Mapping,
+    opts: &MultiScaleOptions,
+    scorer: &dyn Scorer,
+    target: PsiTarget,
+    steps: usize,
+) -> Tiled {
     let meets = |t: &Tiled| match target {
         PsiTarget::Pieces(n) => t.plan.stats.pieces["total"] <= n,
         PsiTarget::Error(e) => objective_error(&t.plan, opts.objective) <= e,
@@ -75,7 +88,7 @@ pub fn search_psi(
     if !meets(&best) {
         return best;
     }
-    for _ in 0..STEPS {
+    for _ in 0..steps {
         let mid = 0.5 * (good + bad);
         let t = at(mid);
         if meets(&t) {

@@ -13,7 +13,8 @@ use crate::gpu::{DeviceChoice, select_scorer};
 use crate::plan::{Plan, cell_densities};
 use crate::tileset::TileSet;
 use crate::tileset::generate::Generator;
-use crate::tiling::{LevelReport, PsiTarget, search_psi, tile_at};
+use crate::tiling::rd::{Aim as RdAim, tile_rd};
+use crate::tiling::{LevelReport, PsiTarget, Tiled, search_psi, tile_at};
 
 /// Stage name and time.
 pub type Times = Vec<(&'static str, Duration)>;
@@ -150,11 +151,15 @@ impl Tiler {
         let scorer = &self.scorers[i].1;
         let tiled = match params.aim {
             Aim::Psi => tile_at(&set, &map, mapping, &opts, scorer, params.psi),
-            Aim::Pieces(n) => search_psi(&set, &map, mapping, &opts, scorer, PsiTarget::Pieces(n)),
+            // A piece budget: the rate-distortion tiler (issue 12), as `wangfab tile --target-pieces`.
+            Aim::Pieces(n) => {
+                let r = tile_rd(&set, &map, mapping, &opts, scorer, RdAim::Pieces(n)).map_err(|e| e.to_string())?;
+                Tiled { psi: f64::NAN, plan: r.plan, levels: Vec::new() }
+            }
             Aim::Error(e) => search_psi(&set, &map, mapping, &opts, scorer, PsiTarget::Error(e)),
         };
         lap(&mut times, "tiling");
-        let scene = Scene::new(tiled.plan, Some(tiled.psi), tiled.levels)?;
+        let scene = Scene::new(tiled.plan, Some(tiled.psi).filter(|p| p.is_finite()), tiled.levels)?;
         lap(&mut times, "scene");
         Ok((scene, times))
     }

@@ -26,12 +26,12 @@ pub struct SweepArgs {
     /// psi range FROM:TO:STEPS (inclusive, STEPS >= 2).
     #[arg(long, default_value = "0.02:0.3:15")]
     pub psi: String,
-    /// Type budgets: sweep the grid of (types, pieces) budgets instead of psi, each tiling by the
-    /// type allocation search, and write the Pareto fronts (pareto.csv, pareto.png).
+    /// Type budgets for --pieces: one front per budget (pareto.csv, pareto.png).
     #[arg(long, value_delimiter = ',', requires = "pieces")]
     pub types: Option<Vec<usize>>,
-    /// Piece budgets FROM:TO:STEPS for --types (inclusive, evenly spaced).
-    #[arg(long, requires = "types")]
+    /// Piece budgets FROM:TO:STEPS (inclusive, evenly spaced): sweep budgets instead of psi and
+    /// write the trade-off front of error against pieces (pareto.csv, pareto.png).
+    #[arg(long)]
     pub pieces: Option<String>,
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
@@ -71,8 +71,8 @@ fn parse_pieces(s: &str) -> anyhow::Result<Vec<usize>> {
 }
 
 pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
-    if let (Some(types), Some(pieces)) = (&args.types, &args.pieces) {
-        return pareto::run(&args, types, &parse_pieces(pieces)?);
+    if let Some(pieces) = &args.pieces {
+        return pareto::run(&args, args.types.as_deref(), &parse_pieces(pieces)?);
     }
     let psis = parse_range(&args.psi)?;
     let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows)?;

@@ -1,91 +1,158 @@
-//! `wangfab sweep IMAGE --types T1,T2 --pieces A:B:N`: the grid of (types, pieces) budgets, each
-//! tiled by the type allocation search, and the Pareto front of error against pieces per budget.
+//! `wangfab sweep IMAGE --pieces A:B:N [--types T1,T2]`: the trade-off front of error against
+//! pieces, per type budget. Each budget is tiled by the engine (the rate-distortion tiler by
+//! default; the psi pipeline's allocation search for `--strategy optimize|paper`), and the front
+//! is made monotone by construction: a tiling within a smaller budget also meets every larger
+//! one, so a budget's tiling is the best of its own and those of the budgets below it.
 
 use std::process::ExitCode;
 
 use anyhow::Context;
 
 use super::SweepArgs;
-use crate::cli::tile::load_grid;
+use crate::cli::multiscale::Engine;
+use crate::cli::tile::{load_grid, variants_for};
 use wangfab::density::{Mapping, RangeMode, density_map};
 use wangfab::export::{ParetoCurve, Staged, write_pareto_plot};
 use wangfab::gpu::select_scorer;
-use wangfab::tiling::{Objective, allocate, objective_error};
+use wangfab::plan::Plan;
+use wangfab::tileset::TileSetParams;
+use wangfab::tiling::rd::{Aim, least_pieces, tile_rd};
+use wangfab::tiling::{Objective, PsiTarget, allocate, objective_error, search_psi};
 
-pub fn run(args: &SweepArgs, types: &[usize], pieces: &[usize]) -> anyhow::Result<ExitCode> {
-    if types.is_empty() || types.contains(&0) {
-        anyhow::bail!("--types {types:?} must list budgets of at least 1 type");
+/// One budget's tiling: the plan, what chose it, and whether it was carried from a smaller budget.
+struct Point {
+    plan: Plan,
+    variants: usize,
+    /// lambda (rate-distortion) or psi.
+    price: f64,
+    carried: bool,
+}
+
+pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyhow::Result<ExitCode> {
+    if types.is_some_and(|t| t.is_empty() || t.contains(&0)) {
+        anyhow::bail!("--types {:?} must list budgets of at least 1 type", types.unwrap_or_default());
     }
     let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows)?;
+    let engine = args.multiscale.engine(None);
     let opts = args.multiscale.options(&args.tileset, 0.0, args.cols, rows)?;
-    let params = args.tileset.params()?;
-    let mapping = Mapping { mode: RangeMode::Linear, range: params.density_range };
-    let map = density_map(&field, args.cols, rows, mapping);
+    let p_min = least_pieces(args.cols, rows, &opts.sizes, opts.keep_fine.as_deref());
+    if engine == Engine::Rd && pieces[0] < p_min {
+        anyhow::bail!("--pieces from {}: the fewest pieces of {} x {rows} cells is {p_min}", pieces[0], args.cols);
+    }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
     let (scorer, device_line) = select_scorer(args.device)?;
     println!("wangfab: {device_line}");
     let generator = (args.tileset.generator, args.tileset.seed);
+    let mut budgets: Vec<Option<usize>> = match types {
+        Some(t) => t.iter().map(|&t| Some(t)).collect(),
+        None => vec![None],
+    };
+    budgets.sort();
+    budgets.dedup();
+    let mut pieces = pieces.to_vec();
+    pieces.sort();
+    pieces.dedup();
     let mut csv = String::from(
-        "types_budget,pieces_budget,variants,cap,psi,pieces,types,types_4,types_2,types_1,mean_error,perceived_error,pareto\n",
+        "types_budget,pieces_budget,variants,price,pieces,types,types_4,types_2,types_1,mean_error,perceived_error,carried,pareto\n",
     );
-    let mut curves = Vec::new();
     println!(
         "{:>6} {:>7} {:>4} {:>8} {:>6} {:>9} {:>9}",
         "types", "budget", "V", "pieces", "used", "mean err", "perceived"
     );
-    for &t in types {
-        let mut rows = Vec::new();
-        for &p in pieces {
-            let a = allocate(&params, &map, mapping, &opts, scorer.as_ref(), (t, p), generator)?;
-            let s = a.tiled.plan.stats.clone();
-            let of = |k: &str| s.types.get(k).copied().unwrap_or(0);
+    let error = |p: &Plan| objective_error(p, opts.objective);
+    let mut curves = Vec::new();
+    let mut below: Vec<Option<Point>> = (0..pieces.len()).map(|_| None).collect();
+    for &t in &budgets {
+        let free_set = args.tileset.tileset.is_none() && args.tileset.variants.is_none();
+        let set = match (engine, t) {
+            (Engine::Rd, Some(t)) if free_set => {
+                Some(args.tileset.build_with(TileSetParams { variants: variants_for(t), ..args.tileset.params()? })?)
+            }
+            (Engine::Rd, _) | (_, None) => Some(args.tileset.load_or_build()?),
+            _ => None,
+        };
+        let params = args.tileset.params()?;
+        let mapping = Mapping { mode: RangeMode::Linear, range: params.density_range };
+        let map = density_map(&field, args.cols, rows, mapping);
+        let mut row: Vec<Point> = Vec::new();
+        for (i, &p) in pieces.iter().enumerate() {
+            let own = match (engine, &set) {
+                (Engine::Rd, Some(set)) => {
+                    let o = wangfab::tiling::MultiScaleOptions { max_types: t, ..opts.clone() };
+                    let r = tile_rd(set, &map, mapping, &o, scorer.as_ref(), Aim::Pieces(p))?;
+                    Point { plan: r.plan, variants: set.variants(), price: r.lambda, carried: false }
+                }
+                (_, Some(set)) => {
+                    let r = search_psi(set, &map, mapping, &opts, scorer.as_ref(), PsiTarget::Pieces(p));
+                    Point { plan: r.plan, variants: set.variants(), price: r.psi, carried: false }
+                }
+                (_, None) => {
+                    let budget = (t.unwrap_or(usize::MAX), p);
+                    let a = allocate(&params, &map, mapping, &opts, scorer.as_ref(), budget, generator)?;
+                    Point { plan: a.tiled.plan, variants: a.variants, price: a.tiled.psi, carried: false }
+                }
+            };
+            // The best of this budget's own tiling, the one of the next smaller piece budget and
+            // the one of the next smaller type budget: each meets this budget too.
+            let mut best = own;
+            for other in [row.last(), below[i].as_ref()].into_iter().flatten() {
+                let meets = other.plan.stats.pieces["total"] <= p
+                    && t.is_none_or(|t| other.plan.stats.types["total"] <= t);
+                if meets && error(&other.plan) < error(&best.plan) {
+                    best = Point { plan: other.plan.clone(), carried: true, ..*other };
+                }
+            }
+            let s = &best.plan.stats;
             println!(
-                "{t:>6} {p:>7} {:>4} {:>8} {:>6} {:>8.2}% {:>8.2}%",
-                a.variants,
+                "{:>6} {p:>7} {:>4} {:>8} {:>6} {:>8.2}% {:>8.2}%{}",
+                t.map_or("-".into(), |t| t.to_string()),
+                best.variants,
                 s.pieces["total"],
-                of("total"),
+                s.types["total"],
                 100.0 * s.mean_error,
-                100.0 * s.perceived_error.unwrap_or(f64::NAN)
+                100.0 * s.perceived_error.unwrap_or(f64::NAN),
+                if best.carried { " (carried)" } else { "" }
             );
-            rows.push((p, a, s));
+            row.push(best);
         }
         // The front: tilings that no other of this budget beats on both pieces and error.
-        let error = |r: &(usize, wangfab::tiling::Allocated, wangfab::plan::Stats)| {
-            objective_error(&r.1.tiled.plan, opts.objective)
-        };
-        let front: Vec<bool> = rows
+        let front: Vec<bool> = row
             .iter()
             .map(|r| {
-                !rows.iter().any(|o| {
-                    let (op, rp) = (o.2.pieces["total"], r.2.pieces["total"]);
-                    (op <= rp && error(o) < error(r)) || (op < rp && error(o) <= error(r))
+                let (rp, re) = (r.plan.stats.pieces["total"], error(&r.plan));
+                !row.iter().any(|o| {
+                    let (op, oe) = (o.plan.stats.pieces["total"], error(&o.plan));
+                    (op <= rp && oe < re) || (op < rp && oe <= re)
                 })
             })
             .collect();
         let mut points = Vec::new();
-        for (r, &on_front) in rows.iter().zip(&front) {
-            let (p, a, s) = r;
+        for ((r, &on_front), &p) in row.iter().zip(&front).zip(&pieces) {
+            let s = &r.plan.stats;
             let of = |k: &str| s.types.get(k).copied().unwrap_or(0);
             csv.push_str(&format!(
-                "{t},{p},{},{},{:.6},{},{},{},{},{},{:.6},{:.6},{on_front}\n",
-                a.variants,
-                a.cap,
-                a.tiled.psi,
+                "{},{p},{},{:.6},{},{},{},{},{},{:.6},{:.6},{},{on_front}\n",
+                t.map_or(String::new(), |t| t.to_string()),
+                r.variants,
+                r.price,
                 s.pieces["total"],
                 of("total"),
                 of("4"),
                 of("2"),
                 of("1"),
                 s.mean_error,
-                s.perceived_error.unwrap_or(f64::NAN)
+                s.perceived_error.unwrap_or(f64::NAN),
+                r.carried
             ));
             if on_front {
-                points.push((s.pieces["total"], error(r)));
+                points.push((s.pieces["total"], error(&r.plan)));
             }
         }
         points.sort_by_key(|p| p.0);
+        points.dedup_by_key(|p| p.0);
         curves.push(ParetoCurve { types: t, points });
+        below = row.into_iter().map(Some).collect();
     }
     let label = match opts.objective {
         Objective::Cell => "mean error",

@@ -1,0 +1,694 @@
+//! The block step of the rate-distortion tiler: given everything outside one aligned B x B block
+//! (B = 4 or 2, the largest tile size), the exact minimum of cell error + lambda x pieces over
+//!
+//! - the block's quadtree: one B x B piece, or four 2 x 2 quadrants (B = 4), each one 2 x 2 piece
+//!   or four elementary cells;
+//! - the pieces (a tile and rotation per side tuple, from [`super::pieces::PieceTable`]);
+//! - every unit edge inside the block and on its border. A border edge also decides the tuple of
+//!   the elementary cell beyond it; that cell's change of error enters as a unary cost (the
+//!   caller fixes edges whose far side is a combined tile and frees those beyond the map).
+//!
+//! Given the colours of the cross between the quadrants, the quadrants are independent; inside a
+//! quadrant of cells the four internal edges form a cycle (each cell sees two of them), and the
+//! four half-lines of the cross form a cycle of quadrants. Both cycles are minimised exactly by
+//! min-plus products, so the step costs O(n^8) for n colours (about 60 000 operations at n = 3).
+
+/// Most edge colours a block problem holds per unary entry.
+pub const MAX_COLORS: usize = 6;
+
+/// Sides, clockwise from the top (the order of edge tuples everywhere in wangfab).
+const N: usize = 0;
+const E: usize = 1;
+const S: usize = 2;
+const W: usize = 3;
+
+/// One block's subproblem (see the module docs). Local cells are row-major; local edges are
+/// `h[y * b + x]` (north edge of cell (x, y), y in 0..=b) and `v[y * (b + 1) + x]` (west edge of
+/// cell (x, y), x in 0..=b).
+pub struct BlockProblem<'a> {
+    /// Edge colours.
+    pub n: usize,
+    /// Block side: 4 (quadrants of 2 x 2) or 2 (the block is one quadrant).
+    pub b: usize,
+    /// The price of one piece.
+    pub lambda: f32,
+    /// Error of local cell `c` under tuple `t` at `c * n^4 + t`, with lambda already added for
+    /// cells that count as a piece (phantoms: 0).
+    pub cell: &'a [f32],
+    /// Cost of colour `x` on border unit edge `pos` of side `side` at
+    /// `(side * b + pos) * MAX_COLORS + x`.
+    pub unary: &'a [f32],
+    /// Best error per side tuple of each 2 x 2 quadrant (raster order of quadrants; with b = 2 the
+    /// block itself), `None` where no 2 x 2 piece may go.
+    pub quad: [Option<&'a [f32]>; 4],
+    /// Best error per side tuple of a b x b piece when b = 4.
+    pub whole: Option<&'a [f32]>,
+}
+
+/// The optimum of a [`BlockProblem`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlockSolution {
+    pub cost: f32,
+    /// Pieces larger than a cell: (local x, local y, side, side tuple index).
+    pub pieces: Vec<(usize, usize, usize, usize)>,
+    /// The block's edges in the local layout; edges inside a piece keep their input values.
+    pub h: Vec<u8>,
+    pub v: Vec<u8>,
+}
+
+/// A 2 x 2 quadrant at local cell offset (ox, oy).
+#[derive(Clone, Copy)]
+struct Quadrant {
+    ox: usize,
+    oy: usize,
+}
+
+/// A quadrant's cost for every colouring of its sides on the cross (see [`Solver::quadrant`]).
+struct QuadTable {
+    /// Sides on the cross, clockwise from north.
+    cross: Vec<usize>,
+    /// Cost per combination of cross pairs (first cross side most significant), and whether the
+    /// 2 x 2 piece (rather than four cells) attains it.
+    cost: Vec<(f32, bool)>,
+}
+
+/// A quadrant's four cells for the internal cycle (see [`Solver::cell_cycle`]).
+struct CellCycle {
+    tables: [Vec<f32>; 4],
+}
+
+struct Solver<'p, 'a> {
+    p: &'p BlockProblem<'a>,
+    nt: usize,
+    /// Per local cell: its error with the border edges it touches at their best (indexed by tuples
+    /// whose border slots are 0).
+    folded: Vec<f32>,
+}
+
+/// Solves a block exactly; `h` and `v` are the current local edges (kept inside pieces).
+pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
+    assert!(p.b == 2 || p.b == 4, "blocks are 2 x 2 or 4 x 4");
+    assert!(p.n <= MAX_COLORS);
+    let s = Solver::new(p);
+    let mut out = BlockSolution { cost: 0.0, pieces: Vec::new(), h: h.to_vec(), v: v.to_vec() };
+    let n2 = p.n * p.n;
+    if p.b == 2 {
+        let q = Quadrant { ox: 0, oy: 0 };
+        let table = s.quadrant(q);
+        out.cost = table.cost[0].0;
+        s.set_quadrant(q, &table, 0, &mut out);
+        return out;
+    }
+    let quads = [Quadrant { ox: 0, oy: 0 }, Quadrant { ox: 2, oy: 0 }, Quadrant { ox: 0, oy: 2 }, Quadrant { ox: 2, oy: 2 }];
+    let [nw, ne, sw, se] = quads.map(|q| s.quadrant(q));
+    // Cross half-lines: t (NW | NE), r (NE / SE), m (SW | SE), l (NW / SW). Quadrant combos:
+    // NW (E = t, S = l), NE (S = r, W = t), SE (N = r, W = m), SW (N = l, E = m).
+    let mut a = vec![(f32::INFINITY, 0usize); n2 * n2]; // [l][r] -> min over t
+    for l in 0..n2 {
+        for r in 0..n2 {
+            for t in 0..n2 {
+                let c = nw.cost[t * n2 + l].0 + ne.cost[r * n2 + t].0;
+                if c < a[l * n2 + r].0 {
+                    a[l * n2 + r] = (c, t);
+                }
+            }
+        }
+    }
+    let mut bt = vec![(f32::INFINITY, 0usize); n2 * n2]; // [l][m] -> min over r
+    for l in 0..n2 {
+        for m in 0..n2 {
+            for r in 0..n2 {
+                let c = a[l * n2 + r].0 + se.cost[r * n2 + m].0;
+                if c < bt[l * n2 + m].0 {
+                    bt[l * n2 + m] = (c, r);
+                }
+            }
+        }
+    }
+    let (mut split, mut arg) = (f32::INFINITY, (0, 0));
+    for l in 0..n2 {
+        for m in 0..n2 {
+            let c = bt[l * n2 + m].0 + sw.cost[l * n2 + m].0;
+            if c < split {
+                (split, arg) = (c, (l, m));
+            }
+        }
+    }
+    let whole = s.whole();
+    if let Some((cost, tuple)) = whole.filter(|&(c, _)| c <= split) {
+        out.cost = cost;
+        s.set_sides_whole(tuple, &mut out);
+        out.pieces.push((0, 0, 4, tuple));
+        return out;
+    }
+    out.cost = split;
+    let (l, m) = arg;
+    let r = bt[l * n2 + m].1;
+    let t = a[l * n2 + r].1;
+    s.set_quadrant(quads[0], &nw, t * n2 + l, &mut out);
+    s.set_quadrant(quads[1], &ne, r * n2 + t, &mut out);
+    s.set_quadrant(quads[2], &sw, l * n2 + m, &mut out);
+    s.set_quadrant(quads[3], &se, r * n2 + m, &mut out);
+    out
+}
+
+impl<'p, 'a> Solver<'p, 'a> {
+    fn new(p: &'p BlockProblem<'a>) -> Self {
+        let nt = p.n.pow(4);
+        let mut folded = vec![f32::INFINITY; p.b * p.b * nt];
+        for y in 0..p.b {
+            for x in 0..p.b {
+                let c = y * p.b + x;
+                let border = Self::border_slots(p.b, x, y);
+                for t in 0..nt {
+                    let slots = Self::slots(p.n, t);
+                    let (mut key, mut cost) = (slots, p.cell[c * nt + t]);
+                    for (side, pos) in border.iter().enumerate().filter_map(|(d, s)| s.map(|pos| (d, pos))) {
+                        cost += p.unary[(side * p.b + pos) * MAX_COLORS + slots[side] as usize];
+                        key[side] = 0;
+                    }
+                    let k = Self::index(p.n, key);
+                    let f = &mut folded[c * nt + k];
+                    if cost < *f {
+                        *f = cost;
+                    }
+                }
+            }
+        }
+        Solver { p, nt, folded }
+    }
+
+    /// For each side of local cell (x, y): `Some(position on the block's side)` when it lies on
+    /// the block's border.
+    fn border_slots(b: usize, x: usize, y: usize) -> [Option<usize>; 4] {
+        [(y == 0).then_some(x), (x == b - 1).then_some(y), (y == b - 1).then_some(x), (x == 0).then_some(y)]
+    }
+
+    fn slots(n: usize, t: usize) -> [u8; 4] {
+        [(t / (n * n * n)) as u8, ((t / (n * n)) % n) as u8, ((t / n) % n) as u8, (t % n) as u8]
+    }
+
+    #[inline]
+    fn index(n: usize, t: [u8; 4]) -> usize {
+        ((t[0] as usize * n + t[1] as usize) * n + t[2] as usize) * n + t[3] as usize
+    }
+
+    /// Whether side `d` of quadrant `q` lies on the block's border.
+    fn on_border(&self, q: Quadrant, d: usize) -> bool {
+        match d {
+            N => q.oy == 0,
+            E => q.ox + 2 == self.p.b,
+            S => q.oy + 2 == self.p.b,
+            _ => q.ox == 0,
+        }
+    }
+
+    /// Unary cost of colour `c` on the two unit edges of border side `d` of quadrant `q`.
+    fn side_unary(&self, q: Quadrant, d: usize, c: usize) -> f32 {
+        let base = if d == N || d == S { q.ox } else { q.oy };
+        (0..2).map(|i| self.p.unary[(d * self.p.b + base + i) * MAX_COLORS + c]).sum()
+    }
+
+    /// The quadrant's cost for every combination of its cross pairs: the better of the 2 x 2
+    /// piece (sides uniform) and four cells (the internal cycle minimised exactly).
+    fn quadrant(&self, q: Quadrant) -> QuadTable {
+        let n = self.p.n;
+        let n2 = n * n;
+        let cross: Vec<usize> = (0..4).filter(|&d| !self.on_border(q, d)).collect();
+        let combos = n2.pow(cross.len() as u32);
+        let cycle = self.cell_cycle(q);
+        let cost = (0..combos)
+            .map(|combo| {
+                let pairs = self.pairs(&cross, combo);
+                let cells = self.cells_cycle(&cycle, &pairs).0;
+                match self.piece(q, &cross, &pairs) {
+                    Some((c, _)) if c <= cells => (c, true),
+                    _ => (cells, false),
+                }
+            })
+            .collect();
+        QuadTable { cross, cost }
+    }
+
+    /// The unit-edge colours of each side of `q` (border sides 0: folded into the cells).
+    fn pairs(&self, cross: &[usize], mut combo: usize) -> [[u8; 2]; 4] {
+        let n = self.p.n;
+        let mut pairs = [[0u8; 2]; 4];
+        for &d in cross.iter().rev() {
+            let pair = combo % (n * n);
+            combo /= n * n;
+            pairs[d] = [(pair / n) as u8, (pair % n) as u8];
+        }
+        pairs
+    }
+
+    /// Four cells: min over the internal edges iT (TL | TR), iR (TR / BR), iB (BL | BR),
+    /// iL (TL / BL). Returns the cost and the minimising (iL, iT, iR, iB).
+    fn cells_cycle(&self, cycle: &CellCycle, pairs: &[[u8; 2]; 4]) -> (f32, [u8; 4]) {
+        let n = self.p.n;
+        let nn = n * n;
+        // Each cell's cost over its two internal edges (cycle order), given its outer edges.
+        let outer = [
+            (pairs[N][0], pairs[W][0]),
+            (pairs[N][1], pairs[E][0]),
+            (pairs[E][1], pairs[S][1]),
+            (pairs[S][0], pairs[W][1]),
+        ];
+        let [m_tl, m_tr, m_br, m_bl] =
+            [0, 1, 2, 3].map(|i| &cycle.tables[i][(outer[i].0 as usize * n + outer[i].1 as usize) * nn..][..nn]);
+        let mut best = (f32::INFINITY, [0u8; 4]);
+        // P1[iL][iR] = min_iT TL(iL, iT) + TR(iT, iR); then BR(iR, iB) and BL(iB, iL).
+        for il in 0..n {
+            let mut p1 = [(f32::INFINITY, 0usize); MAX_COLORS];
+            for it in 0..n {
+                let ctl = m_tl[il * n + it];
+                for (ir, slot) in p1.iter_mut().enumerate().take(n) {
+                    let c = ctl + m_tr[it * n + ir];
+                    if c < slot.0 {
+                        *slot = (c, it);
+                    }
+                }
+            }
+            for ib in 0..n {
+                let cbl = m_bl[ib * n + il];
+                for ir in 0..n {
+                    let c = p1[ir].0 + m_br[ir * n + ib] + cbl;
+                    if c < best.0 {
+                        best = (c, [il as u8, p1[ir].1 as u8, ir as u8, ib as u8]);
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// The folded tables of a quadrant's cells reordered for [`Self::cells_cycle`]: TL, TR, BR, BL,
+    /// each indexed by (outer edge 0, outer edge 1, internal edge a, internal edge b).
+    fn cell_cycle(&self, q: Quadrant) -> CellCycle {
+        let n = self.p.n;
+        let (tl, tr, bl, br) = self.cell_ids(q);
+        // (cell, tuple of (o0, o1, a, b)) for TL (N, W, iL, iT), TR (N, E, iT, iR),
+        // BR (E, S, iR, iB), BL (S, W, iB, iL).
+        let layout: [(usize, fn(u8, u8, u8, u8) -> [u8; 4]); 4] = [
+            (tl, |o0, o1, a, b| [o0, b, a, o1]),
+            (tr, |o0, o1, a, b| [o0, o1, b, a]),
+            (br, |o0, o1, a, b| [a, o0, o1, b]),
+            (bl, |o0, o1, a, b| [b, a, o0, o1]),
+        ];
+        let tables = layout.map(|(c, tuple)| {
+            let mut t = Vec::with_capacity(self.nt);
+            for o0 in 0..n as u8 {
+                for o1 in 0..n as u8 {
+                    for a in 0..n as u8 {
+                        for b in 0..n as u8 {
+                            t.push(self.folded[c * self.nt + Self::index(n, tuple(o0, o1, a, b))]);
+                        }
+                    }
+                }
+            }
+            t
+        });
+        CellCycle { tables }
+    }
+
+    /// Local cell indices of the quadrant's TL, TR, BL, BR cells.
+    fn cell_ids(&self, q: Quadrant) -> (usize, usize, usize, usize) {
+        let b = self.p.b;
+        let tl = q.oy * b + q.ox;
+        (tl, tl + 1, tl + b, tl + b + 1)
+    }
+
+    /// The 2 x 2 piece on `q` when its cross pairs are uniform: (cost, side tuple).
+    fn piece(&self, q: Quadrant, cross: &[usize], pairs: &[[u8; 2]; 4]) -> Option<(f32, usize)> {
+        let table = self.p.quad[self.quad_index(q)]?;
+        if cross.iter().any(|&d| pairs[d][0] != pairs[d][1]) {
+            return None;
+        }
+        let n = self.p.n;
+        let border: Vec<usize> = (0..4).filter(|&d| self.on_border(q, d)).collect();
+        let mut best: Option<(f32, usize)> = None;
+        // Only the border sides' colours are free.
+        for combo in 0..n.pow(border.len() as u32) {
+            let mut sides = [0u8; 4];
+            for &d in cross {
+                sides[d] = pairs[d][0];
+            }
+            let (mut rest, mut c) = (combo, self.p.lambda);
+            for &d in &border {
+                sides[d] = (rest % n) as u8;
+                rest /= n;
+                c += self.side_unary(q, d, sides[d] as usize);
+            }
+            let t = Self::index(n, sides);
+            c += table[t];
+            if best.is_none_or(|(b, bt)| c < b || (c == b && t < bt)) {
+                best = Some((c, t));
+            }
+        }
+        best
+    }
+
+    fn quad_index(&self, q: Quadrant) -> usize {
+        (q.oy / 2) * (self.p.b / 2) + q.ox / 2
+    }
+
+    /// The b x b piece (b = 4): (cost, side tuple).
+    fn whole(&self) -> Option<(f32, usize)> {
+        let table = self.p.whole?;
+        let (n, b) = (self.p.n, self.p.b);
+        let su: Vec<[f32; MAX_COLORS]> = (0..4)
+            .map(|d| {
+                let mut s = [0f32; MAX_COLORS];
+                for (c, v) in s.iter_mut().enumerate().take(n) {
+                    *v = (0..b).map(|i| self.p.unary[(d * b + i) * MAX_COLORS + c]).sum();
+                }
+                s
+            })
+            .collect();
+        let mut best: Option<(f32, usize)> = None;
+        for t in 0..self.nt {
+            let sides = Self::slots(n, t);
+            let c = table[t] + self.p.lambda + (0..4).map(|d| su[d][sides[d] as usize]).sum::<f32>();
+            if best.is_none_or(|(b, _)| c < b) {
+                best = Some((c, t));
+            }
+        }
+        best
+    }
+
+    /// Writes side colours of the whole block's piece onto its border edges.
+    fn set_sides_whole(&self, tuple: usize, out: &mut BlockSolution) {
+        let b = self.p.b;
+        let sides = Self::slots(self.p.n, tuple);
+        for i in 0..b {
+            out.h[i] = sides[N];
+            out.h[b * b + i] = sides[S];
+            out.v[i * (b + 1)] = sides[W];
+            out.v[i * (b + 1) + b] = sides[E];
+        }
+    }
+
+    /// Local edge slot of unit edge `i` (0 or 1) of side `d` of quadrant `q`: (horizontal, index).
+    fn side_edge(&self, q: Quadrant, d: usize, i: usize) -> (bool, usize) {
+        let b = self.p.b;
+        match d {
+            N => (true, q.oy * b + q.ox + i),
+            S => (true, (q.oy + 2) * b + q.ox + i),
+            E => (false, (q.oy + i) * (b + 1) + q.ox + 2),
+            _ => (false, (q.oy + i) * (b + 1) + q.ox),
+        }
+    }
+
+    fn put(out: &mut BlockSolution, (horizontal, i): (bool, usize), c: u8) {
+        if horizontal { out.h[i] = c } else { out.v[i] = c }
+    }
+
+    /// Writes the optimum of quadrant `q` for cross combination `combo` into `out`.
+    fn set_quadrant(&self, q: Quadrant, table: &QuadTable, combo: usize, out: &mut BlockSolution) {
+        let (n, b) = (self.p.n, self.p.b);
+        let pairs = self.pairs(&table.cross, combo);
+        for &d in &table.cross {
+            for i in 0..2 {
+                Self::put(out, self.side_edge(q, d, i), pairs[d][i]);
+            }
+        }
+        if table.cost[combo].1 {
+            let (_, tuple) = self.piece(q, &table.cross, &pairs).expect("the piece attains the quadrant's cost");
+            let sides = Self::slots(n, tuple);
+            for d in (0..4).filter(|&d| self.on_border(q, d)) {
+                for i in 0..2 {
+                    Self::put(out, self.side_edge(q, d, i), sides[d]);
+                }
+            }
+            out.pieces.push((q.ox, q.oy, 2, tuple));
+            return;
+        }
+        let (_, [il, it, ir, ib]) = self.cells_cycle(&self.cell_cycle(q), &pairs);
+        out.v[q.oy * (b + 1) + q.ox + 1] = it;
+        out.v[(q.oy + 1) * (b + 1) + q.ox + 1] = ib;
+        out.h[(q.oy + 1) * b + q.ox] = il;
+        out.h[(q.oy + 1) * b + q.ox + 1] = ir;
+        // Each border edge touches one cell of the block: give it the colour that cell (with the
+        // unary cost of the cell beyond) prefers, given the cell's other edges.
+        for (dy, dx) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            let (x, y) = (q.ox + dx, q.oy + dy);
+            self.set_border_of_cell(x, y, out);
+        }
+    }
+
+    /// Chooses the border edges of local cell (x, y) given its other edges in `out`.
+    fn set_border_of_cell(&self, x: usize, y: usize, out: &mut BlockSolution) {
+        let (n, b) = (self.p.n, self.p.b);
+        let border = Self::border_slots(b, x, y);
+        let slots = [(true, y * b + x), (false, y * (b + 1) + x + 1), (true, (y + 1) * b + x), (false, y * (b + 1) + x)];
+        let get = |o: &BlockSolution, (hz, i): (bool, usize)| if hz { o.h[i] } else { o.v[i] };
+        let free: Vec<(usize, usize)> = border.iter().enumerate().filter_map(|(d, s)| s.map(|pos| (d, pos))).collect();
+        if free.is_empty() {
+            return;
+        }
+        let mut tuple = [0u8; 4];
+        for d in 0..4 {
+            tuple[d] = get(out, slots[d]);
+        }
+        let c = y * b + x;
+        let mut best = (f32::INFINITY, tuple);
+        for combo in 0..n.pow(free.len() as u32) {
+            let mut t = tuple;
+            let mut rest = combo;
+            let mut cost = 0.0;
+            for &(d, pos) in &free {
+                t[d] = (rest % n) as u8;
+                rest /= n;
+                cost += self.p.unary[(d * b + pos) * MAX_COLORS + t[d] as usize];
+            }
+            cost += self.p.cell[c * self.nt + Self::index(n, t)];
+            if cost < best.0 {
+                best = (cost, t);
+            }
+        }
+        for &(d, _) in &free {
+            Self::put(out, slots[d], best.1[d]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn tuple(n: usize, t: [u8; 4]) -> usize {
+        ((t[0] as usize * n + t[1] as usize) * n + t[2] as usize) * n + t[3] as usize
+    }
+
+    /// The cost of a full configuration: unary costs of the border edges, each piece's table
+    /// entry plus lambda (its sides must be uniform), every other cell's own cost.
+    fn config_cost(p: &BlockProblem, h: &[u8], v: &[u8], pieces: &[(usize, usize, usize, usize)]) -> f32 {
+        let (n, b) = (p.n, p.b);
+        let nt = n.pow(4);
+        let mut cost = 0.0;
+        for i in 0..b {
+            cost += p.unary[(N * b + i) * MAX_COLORS + h[i] as usize];
+            cost += p.unary[(S * b + i) * MAX_COLORS + h[b * b + i] as usize];
+            cost += p.unary[(W * b + i) * MAX_COLORS + v[i * (b + 1)] as usize];
+            cost += p.unary[(E * b + i) * MAX_COLORS + v[i * (b + 1) + b] as usize];
+        }
+        let mut covered = vec![false; b * b];
+        for &(x, y, k, t) in pieces {
+            let north: Vec<u8> = (0..k).map(|i| h[y * b + x + i]).collect();
+            let south: Vec<u8> = (0..k).map(|i| h[(y + k) * b + x + i]).collect();
+            let west: Vec<u8> = (0..k).map(|i| v[(y + i) * (b + 1) + x]).collect();
+            let east: Vec<u8> = (0..k).map(|i| v[(y + i) * (b + 1) + x + k]).collect();
+            let sides = [north, east, south, west];
+            assert!(sides.iter().all(|s| s.iter().all(|&c| c == s[0])), "a piece's sides are uniform");
+            assert_eq!(tuple(n, [sides[0][0], sides[1][0], sides[2][0], sides[3][0]]), t);
+            let table = if k == b && b == 4 { p.whole.unwrap() } else { p.quad[(y / 2) * (b / 2) + x / 2].unwrap() };
+            cost += table[t] + p.lambda;
+            for yy in y..y + k {
+                for xx in x..x + k {
+                    covered[yy * b + xx] = true;
+                }
+            }
+        }
+        for y in 0..b {
+            for x in (0..b).filter(|&x| !covered[y * b + x]) {
+                let t = [h[y * b + x], v[y * (b + 1) + x + 1], h[(y + 1) * b + x], v[y * (b + 1) + x]];
+                cost += p.cell[(y * b + x) * nt + tuple(n, t)];
+            }
+        }
+        cost
+    }
+
+    /// Every colouring of every edge, each with the best partition for it: the whole piece when
+    /// its sides are uniform, else per quadrant the better of its piece and its cells.
+    fn brute_force(p: &BlockProblem) -> f32 {
+        let (n, b) = (p.n, p.b);
+        let nt = n.pow(4);
+        let (hl, vl) = ((b + 1) * b, b * (b + 1));
+        // Choices per edge: border edges with a finite unary cost only.
+        let border_unary = |horizontal: bool, i: usize| -> Option<usize> {
+            if horizontal {
+                let (y, x) = (i / b, i % b);
+                if y == 0 { Some(N * b + x) } else if y == b { Some(S * b + x) } else { None }
+            } else {
+                let (y, x) = (i / (b + 1), i % (b + 1));
+                if x == 0 { Some(W * b + y) } else if x == b { Some(E * b + y) } else { None }
+            }
+        };
+        let choices: Vec<Vec<u8>> = (0..hl + vl)
+            .map(|e| {
+                let (horizontal, i) = if e < hl { (true, e) } else { (false, e - hl) };
+                (0..n as u8)
+                    .filter(|&c| border_unary(horizontal, i).is_none_or(|u| p.unary[u * MAX_COLORS + c as usize].is_finite()))
+                    .collect()
+            })
+            .collect();
+        let mut pick = vec![0usize; hl + vl];
+        let mut best = f32::INFINITY;
+        loop {
+            let h: Vec<u8> = (0..hl).map(|e| choices[e][pick[e]]).collect();
+            let v: Vec<u8> = (0..vl).map(|e| choices[hl + e][pick[hl + e]]).collect();
+            let mut unary = 0.0;
+            for e in 0..hl {
+                if let Some(u) = border_unary(true, e) {
+                    unary += p.unary[u * MAX_COLORS + h[e] as usize];
+                }
+            }
+            for e in 0..vl {
+                if let Some(u) = border_unary(false, e) {
+                    unary += p.unary[u * MAX_COLORS + v[e] as usize];
+                }
+            }
+            let cell = |x: usize, y: usize| {
+                let t = [h[y * b + x], v[y * (b + 1) + x + 1], h[(y + 1) * b + x], v[y * (b + 1) + x]];
+                p.cell[(y * b + x) * nt + tuple(n, t)]
+            };
+            let uniform = |x: usize, y: usize, k: usize| -> Option<usize> {
+                let north: Vec<u8> = (0..k).map(|i| h[y * b + x + i]).collect();
+                let south: Vec<u8> = (0..k).map(|i| h[(y + k) * b + x + i]).collect();
+                let west: Vec<u8> = (0..k).map(|i| v[(y + i) * (b + 1) + x]).collect();
+                let east: Vec<u8> = (0..k).map(|i| v[(y + i) * (b + 1) + x + k]).collect();
+                let s = [north, east, south, west];
+                s.iter().all(|s| s.iter().all(|&c| c == s[0])).then(|| tuple(n, [s[0][0], s[1][0], s[2][0], s[3][0]]))
+            };
+            let quad = |x: usize, y: usize| {
+                let cells = cell(x, y) + cell(x + 1, y) + cell(x, y + 1) + cell(x + 1, y + 1);
+                let piece = match (p.quad[(y / 2) * (b / 2) + x / 2], uniform(x, y, 2)) {
+                    (Some(table), Some(t)) => table[t] + p.lambda,
+                    _ => f32::INFINITY,
+                };
+                cells.min(piece)
+            };
+            let split: f32 = (0..b / 2).flat_map(|qy| (0..b / 2).map(move |qx| (qx, qy))).map(|(qx, qy)| quad(2 * qx, 2 * qy)).sum();
+            let whole = match (p.whole, b == 4, uniform(0, 0, b)) {
+                (Some(table), true, Some(t)) => table[t] + p.lambda,
+                _ => f32::INFINITY,
+            };
+            best = best.min(unary + split.min(whole));
+            // Next colouring (odometer).
+            let mut e = 0;
+            while e < pick.len() {
+                pick[e] += 1;
+                if pick[e] < choices[e].len() {
+                    break;
+                }
+                pick[e] = 0;
+                e += 1;
+            }
+            if e == pick.len() {
+                return best;
+            }
+        }
+    }
+
+    struct Owned {
+        n: usize,
+        b: usize,
+        lambda: f32,
+        cell: Vec<f32>,
+        unary: Vec<f32>,
+        quad: Vec<Option<Vec<f32>>>,
+        whole: Option<Vec<f32>>,
+    }
+
+    impl Owned {
+        /// A random problem; `free_border` border edges keep every colour, the others one.
+        fn random(rng: &mut ChaCha8Rng, n: usize, b: usize, free_border: usize) -> Self {
+            let nt = n.pow(4);
+            let lambda = rng.random_range(0.0..0.6f32);
+            let cell = (0..b * b * nt).map(|_| rng.random_range(0.0..1.0f32) + lambda).collect();
+            let mut unary = vec![0f32; 4 * b * MAX_COLORS];
+            let mut free: Vec<usize> = (0..4 * b).collect();
+            for i in (1..free.len()).rev() {
+                free.swap(i, rng.random_range(0..=i));
+            }
+            free.truncate(free_border);
+            for e in 0..4 * b {
+                let fixed = rng.random_range(0..n);
+                for c in 0..n {
+                    unary[e * MAX_COLORS + c] = if free.contains(&e) {
+                        rng.random_range(0.0..1.0)
+                    } else if c == fixed {
+                        0.0
+                    } else {
+                        f32::INFINITY
+                    };
+                }
+            }
+            let table = |rng: &mut ChaCha8Rng| -> Option<Vec<f32>> {
+                rng.random_bool(0.85).then(|| {
+                    (0..nt)
+                        .map(|_| if rng.random_bool(0.7) { rng.random_range(0.0..2.5) } else { f32::INFINITY })
+                        .collect()
+                })
+            };
+            let quad = (0..(b / 2) * (b / 2)).map(|_| table(rng)).collect();
+            let whole = if b == 4 { table(rng) } else { None };
+            Owned { n, b, lambda, cell, unary, quad, whole }
+        }
+
+        fn problem(&self) -> BlockProblem<'_> {
+            let mut quad = [None; 4];
+            for (slot, q) in quad.iter_mut().zip(&self.quad) {
+                *slot = q.as_deref();
+            }
+            BlockProblem {
+                n: self.n,
+                b: self.b,
+                lambda: self.lambda,
+                cell: &self.cell,
+                unary: &self.unary,
+                quad,
+                whole: self.whole.as_deref(),
+            }
+        }
+    }
+
+    fn check(o: &Owned) {
+        let p = o.problem();
+        let (h, v) = (vec![0u8; (o.b + 1) * o.b], vec![0u8; o.b * (o.b + 1)]);
+        let s = solve(&p, &h, &v);
+        let brute = brute_force(&p);
+        assert!((s.cost - brute).abs() <= 1e-4 * brute.max(1.0), "block step {} vs brute force {brute}", s.cost);
+        let again = config_cost(&p, &s.h, &s.v, &s.pieces);
+        assert!((again - s.cost).abs() <= 1e-4 * again.max(1.0), "reported {} vs recomputed {again}", s.cost);
+    }
+
+    #[test]
+    fn two_by_two_blocks_match_brute_force() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        for case in 0..40 {
+            let free = [8, 8, 5, 0][case % 4];
+            check(&Owned::random(&mut rng, 3, 2, free));
+        }
+    }
+
+    #[test]
+    fn four_by_four_blocks_match_brute_force() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        for free in [0, 0, 1] {
+            check(&Owned::random(&mut rng, 2, 4, free));
+        }
+    }
+}

@@ -1,0 +1,59 @@
+//! Rate-distortion multi-scale tiling (issue 12): what the maker pays for, minimised jointly.
+//!
+//! The objective is the total cell error (sum of |target - density| over the cells, the plan's
+//! mean error times the cells) plus lambda per piece. The grid is cut into aligned blocks of the
+//! largest tile size (4, or 2); within a block the tiling is a quadtree (one 4x4 piece, or four
+//! 2x2 quadrants each one 2x2 piece or four cells) with a tile per piece and a colour per unit
+//! edge. The block step ([`block`]) finds the exact optimum of one block given the rest, its
+//! border edges included (the cell beyond each border edge enters as a unary cost); blocks two
+//! apart are independent and solved in parallel, four phases a sweep, alternating with the edge
+//! optimiser's strip moves over the elementary cells ([`engine`]). Every move is exact for its
+//! subproblem, so the objective never rises.
+//!
+//! Dynamic tiles (section 5.2) are generated for the blocks and quadrants the tiling leaves to
+//! smaller pieces, clustered as in the psi pipeline; a type budget is met by keeping the types
+//! worth most ([`select`]); piece budgets and error bounds are met by searching lambda
+//! ([`search`]). The paper's psi pipeline stays available for comparison
+//! ([`crate::tiling::tile_multiscale`]).
+
+mod block;
+mod cells;
+mod engine;
+mod pieces;
+mod search;
+mod select;
+mod state;
+
+pub use block::{BlockProblem, BlockSolution, MAX_COLORS, solve as solve_block};
+pub use search::{Aim, LAMBDA_MAX, LAMBDA_MIN, RdTiled, tile_rd};
+
+/// The pieces of the all-largest tiling, the fewest any tiling of a `cols x rows` grid with
+/// these sizes has: every aligned block of the largest size (at most 4) that lies in the grid
+/// and holds no cell kept fine is one piece, then every such 2x2 quadrant, then the cells.
+pub fn least_pieces(cols: usize, rows: usize, sizes: &[usize], keep_fine: Option<&[bool]>) -> usize {
+    let fine = |c: usize, r: usize| keep_fine.is_some_and(|m| m[r * cols + c]);
+    let fits = |x: usize, y: usize, k: usize| {
+        x + k <= cols && y + k <= rows && (y..y + k).all(|r| (x..x + k).all(|c| !fine(c, r)))
+    };
+    let block = sizes.iter().copied().filter(|&k| k <= 4).max().unwrap_or(1);
+    let mut pieces = 0;
+    for y0 in (0..rows).step_by(block) {
+        for x0 in (0..cols).step_by(block) {
+            if block == 4 && fits(x0, y0, 4) {
+                pieces += 1;
+                continue;
+            }
+            for y in (y0..(y0 + block).min(rows)).step_by(2.min(block)) {
+                for x in (x0..(x0 + block).min(cols)).step_by(2.min(block)) {
+                    if block >= 2 && sizes.contains(&2) && fits(x, y, 2) {
+                        pieces += 1;
+                    } else {
+                        let k = 2.min(block);
+                        pieces += (y..(y + k).min(rows)).map(|_| (x..(x + k).min(cols)).count()).sum::<usize>();
+                    }
+                }
+            }
+        }
+    }
+    pieces
+}
