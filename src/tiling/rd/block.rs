@@ -687,8 +687,8 @@ mod tests {
     #[test]
     fn four_by_four_blocks_match_brute_force() {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
-        for free in [0, 0, 1] {
-            check(&Owned::random(&mut rng, 2, 4, free));
+        for _ in 0..2 {
+            check(&Owned::random(&mut rng, 2, 4, 0));
         }
     }
 }

@@ -327,3 +327,57 @@ pub fn dynamic_tiles(set: &TileSet, plan: &Plan) -> Vec<crate::tileset::Combined
         })
         .collect()
 }
+
+impl Engine<'_> {
+    /// The all-largest tiling in one colour: every unit edge `c`, every block that may take a
+    /// piece the best tile with all sides `c`, every other quadrant likewise, the rest cells.
+    /// `None` when the tiles allowed have no such piece of the largest size.
+    pub fn uniform(&self, c: u8) -> Option<State> {
+        let pad = self.pad;
+        let n = self.set.colors();
+        let tuple = tuple_index(n, [c; 4]);
+        let mut edges = EdgeGrid::new(pad.cols, pad.rows);
+        edges.h.fill(c);
+        edges.v.fill(c);
+        let across = pad.cols / pad.block;
+        let mut s = State::elementary(edges, across * (pad.rows / pad.block));
+        let place = |s: &mut State, table: &super::pieces::PieceTable, x: usize, y: usize| -> bool {
+            let k = table.k;
+            if !table.best(x / k, y / k)[tuple].is_finite() {
+                return false;
+            }
+            let cand = table.candidate(pad, x / k, y / k, tuple);
+            let piece = Piece { x, y, k, tile: cand.tile, rotation: cand.rotation };
+            s.pieces[(y / pad.block) * across + x / pad.block].push(piece);
+            for r in y..y + k {
+                s.large[r * pad.cols + x..][..k].fill(true);
+            }
+            true
+        };
+        let largest = if pad.block == 4 { self.four.as_ref() } else { self.two.as_ref() };
+        largest?;
+        for by in 0..pad.rows / pad.block {
+            for bx in 0..across {
+                let (x0, y0) = (bx * pad.block, by * pad.block);
+                if pad.block == 4 && self.four.as_ref().is_some_and(|f| place(&mut s, f, x0, y0)) {
+                    continue;
+                }
+                if let Some(two) = self.two.as_ref() {
+                    for (dx, dy) in [(0, 0), (2, 0), (0, 2), (2, 2)].into_iter().filter(|&(dx, dy)| dx < pad.block && dy < pad.block) {
+                        place(&mut s, two, x0 + dx, y0 + dy);
+                    }
+                }
+            }
+        }
+        Some(s)
+    }
+
+    /// The [`Self::uniform`] tiling of the colour with the least error.
+    pub fn best_uniform(&self) -> Option<State> {
+        (0..self.set.colors() as u8)
+            .filter_map(|c| self.uniform(c))
+            .map(|s| (s.error(&self.tables(), &|p| self.densities(p)), s))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, s)| s)
+    }
+}

@@ -188,8 +188,16 @@ impl Search<'_> {
             Direction::Down => (hi, lo),
             Direction::Up => (lo, hi),
         };
+        // From the warm start, else (a piece budget) from the all-largest tiling in one colour,
+        // which meets any budget of at least P_min at the highest price.
+        let mut start = start.clone();
         let mut s = start.clone();
         engine.descend(&mut s, good as f32);
+        if !fits(engine, &s) && direction == Direction::Down {
+            start = engine.best_uniform()?;
+            s = start.clone();
+            engine.descend(&mut s, good as f32);
+        }
         if !fits(engine, &s) {
             return None;
         }
@@ -327,7 +335,9 @@ impl Search<'_> {
             if c.len() + e.len() <= budget && (!strict || engine.allowed.count() <= budget) {
                 continue;
             }
-            let (allowed, worth) = select::within(&engine, &s, lambda, budget, strict);
+            // The all-largest tiling's pieces stay, so that P_min can always be met.
+            let keep: Vec<usize> = engine.best_uniform().map_or(Vec::new(), |u| select::used(&engine, &u).0);
+            let (allowed, worth) = select::within(&engine, &s, lambda, budget, strict, &keep);
             mu = Some(worth as f64);
             let pad = engine.pad;
             engine = Engine::new(engine.set, pad, allowed, &self.opts.sizes);

@@ -80,13 +80,21 @@ fn worth(engine: &Engine, s: &State, lambda: f32) -> BTreeMap<(bool, usize), f64
 
 /// The types allowed within `budget` (at least the classes' RES tiles), from the types `s` uses
 /// and their worth; `strict` counts every RES tile against the budget, used or not (so that no
-/// later tiling can exceed it). Returns the allowed set and the worth of the last type dropped.
-pub fn within(engine: &Engine, s: &State, lambda: f32, budget: usize, strict: bool) -> (Allowed, f64) {
+/// later tiling can exceed it); the combined tiles `keep` stay first. Returns the allowed set and
+/// the worth of the last type dropped.
+pub fn within(engine: &Engine, s: &State, lambda: f32, budget: usize, strict: bool, keep: &[usize]) -> (Allowed, f64) {
     let classes = engine.set.classes.len();
     let (_, elementary) = used(engine, s);
     let mandatory = if strict { classes } else { elementary.iter().filter(|&&i| i < classes).count() };
     let slots = budget.saturating_sub(mandatory);
     let mut ranked: Vec<((bool, usize), f64)> = worth(engine, s, lambda).into_iter().collect();
+    // Kept tiles first, whatever they are worth here.
+    for &k in keep {
+        match ranked.iter_mut().find(|r| r.0 == (false, k)) {
+            Some(r) => r.1 = f64::INFINITY,
+            None => ranked.push(((false, k), f64::INFINITY)),
+        }
+    }
     ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
     let mut allowed = Allowed {
         elementary: (0..engine.set.elementary.len()).map(|i| i < classes).collect(),
