@@ -17,7 +17,6 @@ fn halftone_px(scene: &Scene) -> usize {
 
 /// Writes plan.json, halftone.png, placement.png and error.png into `dir`; returns what was written.
 pub fn write_plan_files(scene: &Scene, dir: &Path) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let mut staged = Staged::new();
     let files = ["plan.json", "halftone.png", "placement.png", "error.png"].map(|f| dir.join(f));
     staged.write(&files[0], scene.plan.to_json().as_bytes()).map_err(|e| e.to_string())?;
@@ -38,7 +37,6 @@ pub fn write_cut_files(scene: &Scene, dir: &Path) -> Result<(Vec<PathBuf>, usize
 
 /// Writes the board file and its PNG rendering into `dir`.
 pub fn write_board_files(board: &Board, dir: &Path) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let files = [dir.join("board.json"), dir.join("board.png")];
     let mut text = Vec::new();
     crate::brick::io::write_board(board, &mut text).map_err(|e| e.to_string())?;
