@@ -11,6 +11,8 @@ pub mod brick;
 pub mod density;
 pub mod export;
 pub mod gpu;
+pub mod input;
+pub mod limits;
 pub mod matching;
 pub mod plan;
 pub mod tile;

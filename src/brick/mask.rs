@@ -7,7 +7,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use thiserror::Error;
 
-use super::board::{Board, BoardError, BoundaryLeg, Cell, Side};
+use super::board::{Board, BoardError, BoundaryLeg, Cell, MAX_COLORS, Side};
 use super::pattern::running_bond;
 
 /// Colours for the legs that lead off the board.
@@ -42,6 +42,12 @@ pub fn board_from_mask(
     periodic: bool,
     border: Border,
 ) -> Result<Board, MaskError> {
+    if colors < 3 {
+        return Err(BoardError::TooFewColors(colors).into());
+    }
+    if colors > MAX_COLORS {
+        return Err(BoardError::TooManyColors(colors).into());
+    }
     let (cols, rows) = mask.dimensions();
     let (cols, rows) = (cols as usize, rows as usize);
     let on = dark(mask);

@@ -2,15 +2,16 @@
 
 use std::path::Path;
 
-use image::{DynamicImage, ImageReader, Limits};
+use image::DynamicImage;
 
 use super::Field;
 use crate::Error;
+use crate::input::MAX_SIDE;
+use crate::input::decode_image;
+use crate::limits::{DEFAULT_MAX_MEMORY, check_memory, product};
 
-/// Largest input side accepted before decoding (the header is checked against it).
-pub const MAX_SIDE: u32 = 1 << 16;
-/// Largest decoder allocation.
-const MAX_ALLOC: u64 = 4 << 30;
+/// What a field keeps per pixel after decoding: its luminance as f32 and the values.
+const FIELD_BYTES_PER_PIXEL: u64 = 8;
 /// Largest tiling grid, in cells (4096 x 4096 = 16.8 million fits with room to spare).
 pub const MAX_CELLS: usize = 1 << 26;
 
@@ -28,11 +29,13 @@ pub enum InputValues {
 #[derive(Clone, Copy, Debug)]
 pub struct LoadOptions {
     pub values: InputValues,
+    /// The memory the input may take (`--max-memory`), checked from its header.
+    pub max_memory: u64,
 }
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        LoadOptions { values: InputValues::Auto }
+        LoadOptions { values: InputValues::Auto, max_memory: DEFAULT_MAX_MEMORY }
     }
 }
 
@@ -41,12 +44,14 @@ pub fn load_field(path: &Path, opts: LoadOptions) -> Result<Field, Error> {
     let bad = |why: String| Error::Input { path: path.to_path_buf(), why };
     let is_npy = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("npy"));
     let field = if is_npy {
+        let len = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?.len();
+        check_memory(&format!("{}: a file of {len} bytes", path.display()), product(&[len, 2]), opts.max_memory)?;
         let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
         let (width, height, values) = read_npy(&bytes).map_err(bad)?;
         let invert = opts.values == InputValues::Luminance;
         Field { width, height, values: values.into_iter().map(|v| if invert { 1.0 - v } else { v }).collect() }
     } else {
-        let img = decode(path).map_err(bad)?;
+        let img = decode_image(path, FIELD_BYTES_PER_PIXEL, opts.max_memory)?;
         let sixteen_bit_gray = matches!(img, DynamicImage::ImageLuma16(_));
         let as_density = match opts.values {
             InputValues::Auto => sixteen_bit_gray,
@@ -67,23 +72,10 @@ pub fn load_field(path: &Path, opts: LoadOptions) -> Result<Field, Error> {
     Ok(field)
 }
 
-fn decode(path: &Path) -> Result<DynamicImage, String> {
-    let mut reader =
-        ImageReader::open(path).map_err(|e| e.to_string())?.with_guessed_format().map_err(|e| e.to_string())?;
-    if reader.format().is_none() {
-        return Err("not an image the decoder recognises".into());
-    }
-    let mut limits = Limits::default();
-    limits.max_image_width = Some(MAX_SIDE);
-    limits.max_image_height = Some(MAX_SIDE);
-    limits.max_alloc = Some(MAX_ALLOC);
-    reader.limits(limits);
-    reader.decode().map_err(|e| e.to_string())
-}
-
 /// A 2-D little- or big-endian `f4`/`f8` array in C order, as rows x columns.
 fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
     let npy = npyz::NpyFile::new(bytes).map_err(|e| format!("not a .npy file: {e}"))?;
+    let item = npy.dtype().num_bytes().unwrap_or(0) as u64;
     let shape: Vec<u64> = npy.shape().to_vec();
     if npy.order() != npyz::Order::C {
         return Err("Fortran-ordered arrays are not supported; save with C order".into());
@@ -91,10 +83,14 @@ fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
     let [rows, cols] = shape[..] else {
         return Err(format!("expected a 2-D array, found shape {shape:?}"));
     };
-    let (rows, cols) = (rows as usize, cols as usize);
-    if rows.saturating_mul(cols) > (MAX_SIDE as usize).pow(2) {
-        return Err(format!("array of {rows} x {cols} is too large"));
+    if rows == 0 || cols == 0 || rows > MAX_SIDE as u64 || cols > MAX_SIDE as u64 {
+        return Err(format!("array of {rows} x {cols} is empty or over {MAX_SIDE} a side"));
     }
+    // The header's shape against the data that follows it (the decoder would allocate first).
+    if product(&[rows, cols, item]) > bytes.len() as u64 {
+        return Err(format!("array of {rows} x {cols} needs more data than the file holds"));
+    }
+    let (rows, cols) = (rows as usize, cols as usize);
     let descr = npy.dtype().descr();
     let values: Vec<f32> = if descr.contains("f4") {
         npy.into_vec::<f32>().map_err(|e| e.to_string())?
