@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 pub use perceived::{blur, gaussian_taps, perceived_error, tap_norms};
 pub use stats::{cell_densities, compute_stats};
-pub use validate::validate;
+pub use validate::{MAX_EXPONENT, validate};
 
 use crate::density::Mapping;
 use crate::tile::{Shape, rotate_square};

@@ -4,14 +4,28 @@
 use std::collections::HashSet;
 
 use super::{FORMAT, MAX_SIGMA, Plan, TileType, compute_stats};
+use crate::limits::number;
+use crate::matching::error::MAX_K;
 use crate::tile::{Shape, TileGeometry};
 
 /// Marks a unit edge that lies inside a combined tile (its colour is not on the tile's boundary).
 const INTERIOR: u8 = u8::MAX;
 
-/// The density of an elementary tile from its edges and shape, recomputed from the geometry.
-fn geometry_density(plan: &Plan, edges: [u8; 4], shape: Shape) -> f64 {
-    TileGeometry::new(edges.map(|c| plan.edge_widths[c as usize]), shape).density()
+/// The largest bite exponent a plan may carry (tile sets stay far below it).
+pub const MAX_EXPONENT: f64 = 64.0;
+/// The most edge colours (as tile sets).
+const MAX_COLORS: usize = 6;
+
+/// The density of an elementary tile from its edges and shape, recomputed from the geometry, once
+/// the shape is checked to make sense: the exponent finite and within bounds, a hole only for
+/// rings and within the tile.
+fn geometry_density(plan: &Plan, edges: [u8; 4], shape: Shape) -> Result<f64, String> {
+    let geometry = TileGeometry::new(edges.map(|c| plan.edge_widths[c as usize]), shape);
+    if shape.exponent > MAX_EXPONENT {
+        return Err(format!("bite exponent {} is over {MAX_EXPONENT}", number(shape.exponent)));
+    }
+    geometry.check(0.0)?;
+    Ok(geometry.density())
 }
 
 /// An elementary type's density is its geometry's; a combined type is made of `size * size`
@@ -22,9 +36,12 @@ fn check_geometry(plan: &Plan, ty: &TileType) -> Result<(), String> {
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9;
     if let Some(shape) = ty.shape {
         let e = &ty.edges;
-        if k != 1
-            || !close(ty.density[0], geometry_density(plan, [e.north[0], e.east[0], e.south[0], e.west[0]], shape))
-        {
+        if k != 1 {
+            return Err(format!("tile type {}: only elementary types have a shape", ty.id));
+        }
+        let density = geometry_density(plan, [e.north[0], e.east[0], e.south[0], e.west[0]], shape)
+            .map_err(|why| format!("tile type {}: shape: {why}", ty.id))?;
+        if !close(ty.density[0], density) {
             return Err(format!("tile type {}: density is not its geometry's", ty.id));
         }
     }
@@ -47,7 +64,9 @@ fn check_geometry(plan: &Plan, ty: &TileType) -> Result<(), String> {
             {
                 return Err(format!("tile type {}: part ({j}, {i}) does not match its neighbours", ty.id));
             }
-            if !close(p.density, ty.density[i * k + j]) || !close(p.density, geometry_density(plan, p.edges, p.shape)) {
+            let density = geometry_density(plan, p.edges, p.shape)
+                .map_err(|why| format!("tile type {}: part ({j}, {i}) shape: {why}", ty.id))?;
+            if !close(p.density, ty.density[i * k + j]) || !close(p.density, density) {
                 return Err(format!("tile type {}: part ({j}, {i}) density is not its geometry's", ty.id));
             }
         }
@@ -65,7 +84,7 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
         return Err(format!("grid {cols} x {rows} is empty"));
     }
     let t = &plan.target;
-    if t.cols != cols || t.rows != rows || t.density.len() != cols * rows {
+    if t.cols != cols || t.rows != rows || Some(t.density.len()) != cols.checked_mul(rows) {
         return Err(format!(
             "target is {} x {} with {} values, grid is {cols} x {rows}",
             t.cols,
@@ -73,8 +92,20 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
             t.density.len()
         ));
     }
-    if plan.edge_widths.len() != plan.colors {
-        return Err(format!("{} edge widths for {} colours", plan.edge_widths.len(), plan.colors));
+    if let Some((i, d)) = t.density.iter().enumerate().find(|(_, d)| !(0.0..=1.0).contains(*d)) {
+        return Err(format!("target.density[{i}] = {} is not a density in [0, 1]", number(*d)));
+    }
+    if let Some(m) = &t.mapping {
+        let (lo, hi) = m.range;
+        if !(0.0 <= lo && lo < hi && hi <= 1.0) {
+            return Err(format!("target.mapping.range [{}, {}] must satisfy 0 <= lo < hi <= 1", number(lo), number(hi)));
+        }
+    }
+    if !(2..=MAX_COLORS).contains(&plan.colors) || plan.edge_widths.len() != plan.colors {
+        return Err(format!("{} edge widths for {} colours (2 to {MAX_COLORS})", plan.edge_widths.len(), plan.colors));
+    }
+    if let Some(w) = plan.edge_widths.iter().find(|w| !(**w > 0.0 && **w < 1.0)) {
+        return Err(format!("edge width {} is not within (0, 1) tile sides", number(*w)));
     }
     let mut ids = HashSet::new();
     for ty in &plan.tile_types {
@@ -83,7 +114,10 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
         }
         let k = ty.size;
         let e = &ty.edges;
-        if k == 0 || [&e.north, &e.east, &e.south, &e.west].iter().any(|v| v.len() != k) {
+        if !(1..=MAX_K).contains(&k) {
+            return Err(format!("tile type {}: size {k} is not 1 to {MAX_K}", ty.id));
+        }
+        if [&e.north, &e.east, &e.south, &e.west].iter().any(|v| v.len() != k) {
             return Err(format!("tile type {}: edges must list {k} colours each", ty.id));
         }
         if [&e.north, &e.east, &e.south, &e.west].iter().any(|v| v.iter().any(|&c| c as usize >= plan.colors)) {
@@ -107,7 +141,7 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
         if p.rotation > 3 {
             return Err(format!("placement {pi}: rotation {} is not 0..3", p.rotation));
         }
-        if p.col + k > cols || p.row + k > rows {
+        if p.col.checked_add(k).is_none_or(|c| c > cols) || p.row.checked_add(k).is_none_or(|r| r > rows) {
             return Err(format!("placement {pi} of {} at ({}, {}) leaves the grid", ty.id, p.col, p.row));
         }
         let e = ty.edges.rotated(p.rotation);

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::generate::{Generated, Generator, Request, generate, is_consistent};
 use super::{BoundaryClasses, TileSet};
 use crate::matching::assign;
-use crate::matching::error::{GRADIENT, UNIFORM, Weights};
+use crate::matching::error::{GRADIENT, MAX_K, UNIFORM, Weights};
 
 /// Where a combined tile comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -58,8 +58,17 @@ impl CombinedTile {
     /// boundary carries the sides, and each density is its elementary tile's.
     pub fn check(&self, set: &TileSet) -> Result<(), String> {
         let k = self.k;
+        if !(2..=MAX_K).contains(&k) {
+            return Err(format!("{}: size {k} is not 2 to {MAX_K}", self.id));
+        }
         if self.cells.len() != k * k || self.density.len() != k * k || self.variants.len() != k * k {
             return Err(format!("{}: {} cells for a {k} x {k} tile", self.id, self.cells.len()));
+        }
+        if self.patch.len() != k * k || !self.patch.iter().all(|d| (0.0..=1.0).contains(d)) {
+            return Err(format!("{}: patch must be {} densities in [0, 1]", self.id, k * k));
+        }
+        if !(self.error.is_finite() && self.error >= 0.0) {
+            return Err(format!("{}: error {} must be a finite number, at least 0", self.id, self.error));
         }
         if self.cells.iter().flatten().chain(&self.sides).any(|&c| c as usize >= set.colors()) {
             return Err(format!("{}: edge colour out of range", self.id));

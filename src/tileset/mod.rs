@@ -2,6 +2,7 @@
 
 mod classes;
 mod combined;
+pub mod cost;
 pub mod generate;
 mod res;
 mod variants;
@@ -19,6 +20,7 @@ pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape};
 pub use widths::{reference_density, width_for_density};
 
 use crate::Error;
+use crate::limits::number;
 use crate::tile::TileGeometry;
 
 /// Parameters of a tile set (sections 4.1 and 4.2).
@@ -94,6 +96,27 @@ struct TileSetFile {
 }
 
 const FORMAT: &str = "wangfab-tileset/1";
+
+/// The parameters of a tile set file, field by field (a built set has checked them already).
+fn check_params(p: &TileSetParams) -> Result<(), String> {
+    let (lo, hi) = p.density_range;
+    if !(2..=6).contains(&p.colors) {
+        return Err(format!("colors {} must be 2 to 6", p.colors));
+    }
+    if !(0.0 < lo && lo < hi && hi < 1.0) {
+        return Err(format!("density_range [{}, {}] must satisfy 0 < lo < hi < 1", number(lo), number(hi)));
+    }
+    if !(p.min_feature > 0.0 && p.min_feature < 0.25) {
+        return Err(format!("min_feature {} must be within (0, 0.25) tile sides", number(p.min_feature)));
+    }
+    if !(EXPONENT_MIN..=EXPONENT_MAX).contains(&p.default_exponent) {
+        return Err(format!("default_exponent {} must be {EXPONENT_MIN} to {EXPONENT_MAX}", number(p.default_exponent)));
+    }
+    if !(1..=MAX_VARIANTS).contains(&p.variants) {
+        return Err(format!("variants {} must be 1 to {MAX_VARIANTS}", p.variants));
+    }
+    Ok(())
+}
 
 impl TileSet {
     /// Builds the palette by bisection and the RES by Hungarian matching.
@@ -201,8 +224,17 @@ impl TileSet {
             return Err(bad(format!("format is {:?}, expected {FORMAT:?}", file.format)));
         }
         let p = &file.params;
-        if !(2..=6).contains(&p.colors) || file.edge_widths.len() != p.colors {
+        check_params(p).map_err(|why| bad(format!("params: {why}")))?;
+        if file.edge_widths.len() != p.colors {
             return Err(bad(format!("{} edge widths for {} colours", file.edge_widths.len(), p.colors)));
+        }
+        if !file.edge_widths.is_sorted_by(|a, b| a < b) || !file.edge_widths.iter().all(|w| *w > 0.0 && *w < 1.0) {
+            return Err(bad(format!("edge_widths {:?} must rise within (0, 1)", file.edge_widths)));
+        }
+        let mut ids = std::collections::HashSet::new();
+        let all_ids = file.elementary.iter().map(|t| &t.id).chain(file.combined.iter().map(|t| &t.id));
+        if let Some(id) = all_ids.into_iter().find(|id| !ids.insert(id.as_str())) {
+            return Err(bad(format!("tile id {id} is listed twice")));
         }
         let classes = BoundaryClasses::new(p.colors);
         let expected = classes.len() * p.variants;
@@ -223,6 +255,12 @@ impl TileSet {
                 return Err(bad(format!("tile {} does not have the edges of class {class}", t.id)));
             }
             t.geometry.check(p.min_feature).map_err(|e| bad(format!("tile {}: {e}", t.id)))?;
+            if t.geometry.shape.exponent > crate::plan::MAX_EXPONENT {
+                return Err(bad(format!("tile {}: bite exponent {} is too large", t.id, t.geometry.shape.exponent)));
+            }
+            if !(0.0..=1.0).contains(&t.target) {
+                return Err(bad(format!("tile {}: target {} is not a density in [0, 1]", t.id, t.target)));
+            }
             t.density = t.geometry.density();
         }
         let mut set = Self::assemble(file.params, file.edge_widths, classes, file.elementary);
