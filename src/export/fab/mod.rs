@@ -41,7 +41,15 @@ pub use svg::{CUT_COLOUR, ENGRAVE_COLOUR, Label, path_data};
 
 use super::{Staged, render_cells};
 use crate::Error;
+use crate::limits::number;
 use crate::plan::{Plan, validate};
+
+/// The largest cell side (mm).
+pub const MAX_TILE_MM: f64 = 500.0;
+/// The largest plate thickness of the printed pieces (mm).
+pub const MAX_THICKNESS_MM: f64 = 100.0;
+/// The largest sheet side (mm).
+pub const MAX_SHEET_MM: f64 = 5000.0;
 
 /// The sizes and choices of an export, in millimetres.
 #[derive(Clone, Debug, PartialEq)]
@@ -102,12 +110,25 @@ impl ExportOptions {
             ("--sheet-mm height", self.sheet_mm[1]),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return bad(format!("{name} {v} must be a positive number"));
+                return bad(format!("{name} {} must be a positive number", number(v)));
             }
         }
         for (name, v) in [("--kerf-mm", self.kerf_mm), ("--clearance-mm", self.clearance_mm)] {
             if !(v.is_finite() && v >= 0.0) {
-                return bad(format!("{name} {v} must be zero or a positive number"));
+                return bad(format!("{name} {} must be zero or a positive number", number(v)));
+            }
+        }
+        // Physical bounds: a tile a hand can hold, a sheet a cutter takes, a plate, not a wall.
+        for (name, v, max) in [
+            ("--tile-mm", self.tile_mm, MAX_TILE_MM),
+            ("--thickness-mm", self.thickness_mm, MAX_THICKNESS_MM),
+            ("--sheet-mm width", self.sheet_mm[0], MAX_SHEET_MM),
+            ("--sheet-mm height", self.sheet_mm[1], MAX_SHEET_MM),
+            ("--min-feature-mm", self.min_feature_mm, self.tile_mm / 4.0),
+            ("--spacing-mm", self.spacing_mm, self.sheet_mm[0].min(self.sheet_mm[1]) / 4.0),
+        ] {
+            if v > max {
+                return bad(format!("{name} {} is over {} mm", number(v), number(max)));
             }
         }
         if self.kerf_mm > self.min_feature_mm {
@@ -218,6 +239,23 @@ fn file_stem(id: &str) -> String {
     id.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
 }
 
+/// One file stem per id, all distinct even where the file system ignores case: an id's
+/// [`file_stem`], or when that is taken the first of `stem-2`, `stem-3`, ... that is free.
+fn unique_stems<'a>(ids: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let mut taken = std::collections::HashSet::new();
+    ids.map(|id| {
+        let stem = file_stem(id);
+        let mut name = stem.clone();
+        let mut n = 1;
+        while !taken.insert(name.to_lowercase()) {
+            n += 1;
+            name = format!("{stem}-{n}");
+        }
+        name
+    })
+    .collect()
+}
+
 /// Everything written for one type.
 struct TypeFiles {
     report: TypeReport,
@@ -232,6 +270,14 @@ struct TypeFiles {
 /// written when the plan or the sizes are unusable; `--strict`-style refusals are the caller's
 /// (the report lists the violations).
 pub fn export(plan: &Plan, dir: &Path, opts: &ExportOptions) -> Result<ExportReport, Error> {
+    let mut staged = Staged::new();
+    let report = export_staged(plan, dir, opts, &mut staged)?;
+    staged.commit()?;
+    Ok(report)
+}
+
+/// [`export`] into `staged`, to be committed with the caller's other files.
+pub fn export_staged(plan: &Plan, dir: &Path, opts: &ExportOptions, staged: &mut Staged) -> Result<ExportReport, Error> {
     opts.validate()?;
     validate(plan).map_err(|e| Error::Param(format!("invalid plan: {e}")))?;
     opts.validate_for(plan)?;
@@ -241,17 +287,7 @@ pub fn export(plan: &Plan, dir: &Path, opts: &ExportOptions) -> Result<ExportRep
     for p in &plan.placements {
         counts[index[p.type_id.as_str()]] += 1;
     }
-    let mut stems: HashMap<String, usize> = HashMap::new();
-    let stems: Vec<String> = plan
-        .tile_types
-        .iter()
-        .map(|t| {
-            let s = file_stem(&t.id);
-            let n = stems.entry(s.clone()).or_insert(0);
-            *n += 1;
-            if *n == 1 { s } else { format!("{s}-{n}") }
-        })
-        .collect();
+    let stems = unique_stems(plan.tile_types.iter().map(|t| t.id.as_str()));
     let margin = plan.edge_widths.iter().map(|&w| joint::reach(w * opts.tile_mm, opts.joint_mm)).fold(0.0, f64::max)
         + opts.kerf_mm
         + 1.0;
@@ -355,18 +391,12 @@ pub fn export(plan: &Plan, dir: &Path, opts: &ExportOptions) -> Result<ExportRep
     out.extend(guide.into_iter().map(|(name, svg)| (format!("guide/{name}"), svg.into_bytes())));
     out.push(("bom.csv".to_string(), bom::bom_csv(&reports, opts.spacing_mm).into_bytes()));
     out.push(("check.csv".to_string(), check_csv.into_bytes()));
-    for sub in ["types", "sheets", "guide"] {
-        let d = dir.join(sub);
-        std::fs::create_dir_all(&d).map_err(|e| Error::Output { path: d.clone(), why: e.to_string() })?;
-    }
-    let mut staged = Staged::new();
     let mut written = Vec::with_capacity(out.len());
     for (name, bytes) in &out {
         let p = dir.join(name);
         staged.write(&p, bytes)?;
         written.push(p);
     }
-    staged.commit()?;
     Ok(ExportReport { types: reports, sheets, pages: guide_pages(&written), files: written })
 }
 
