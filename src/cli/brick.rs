@@ -2,12 +2,10 @@
 //!
 //! Exit codes: 0 solved (with `--check`: every component can be tiled), 1 no tiling exists (the
 //! message names the component and the cell where the conditions conflict; nothing is written),
-//! 2 bad input. Outputs are written to temporary files next to their destinations and renamed
-//! only once all of them are complete.
+//! 2 bad input. Outputs are written all or nothing ([`Staged`]).
 
-use std::fs::{self, File};
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::fs;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
@@ -15,6 +13,21 @@ use wangfab::brick::io::{read_board, write_board};
 use wangfab::brick::mask::{Border, board_from_mask};
 use wangfab::brick::render::{min_scale, write_png, write_svg};
 use wangfab::brick::{Board, Outcome, check, solve};
+use wangfab::export::Staged;
+use wangfab::input::decode_image;
+use wangfab::limits::{check_memory, product};
+
+use super::memory::MemoryOpts;
+
+/// What a board of a mask keeps per cell, from the mask to the solved board (the board and the
+/// solver take about 20 bytes a cell; the mask's conversions and the cell list the rest).
+const BOARD_BYTES_PER_CELL: u64 = 64;
+
+/// Walls over this many tiles get no SVG: one rectangle per brick and a mortar path take about
+/// 130 bytes a tile, and SVG viewers give up long before 100 MB.
+const MAX_SVG_TILES: usize = 250_000;
+/// The most pixels of the PNG when `--scale` is not given (2000 x 2000 tiles at 2 pixels each).
+const PNG_PIXELS: u64 = 1 << 24;
 
 /// Largest rendered image side, in pixels.
 const MAX_IMAGE_SIDE: u64 = 32_768;
@@ -61,6 +74,8 @@ pub struct BrickArgs {
     /// Write the solved board only, no PNG or SVG.
     #[arg(long)]
     no_images: bool,
+    #[command(flatten)]
+    memory: MemoryOpts,
 }
 
 pub fn run(args: BrickArgs) -> Result<ExitCode> {
@@ -68,10 +83,14 @@ pub fn run(args: BrickArgs) -> Result<ExitCode> {
     if args.check {
         return Ok(report(&board));
     }
-    let scale = args.scale.unwrap_or(16.max(min_scale(board.colors())));
+    let scale = match args.scale {
+        Some(scale) => scale,
+        None => auto_scale(&board),
+    };
     if !args.no_images {
-        check_scale(&board, scale)?;
+        check_scale(&board, scale, args.scale.is_some())?;
     }
+    let svg = !args.no_images && board.cols() * board.rows() <= MAX_SVG_TILES;
     let solved = match solve(&board, args.seed) {
         Ok(solved) => solved,
         Err(unsolved) if unsolved.proved() => {
@@ -81,14 +100,30 @@ pub fn run(args: BrickArgs) -> Result<ExitCode> {
         Err(unsolved) => bail!("{}: {unsolved}", args.input.display()),
     };
     let stem = args.input.file_stem().and_then(|s| s.to_str()).unwrap_or("board");
-    fs::create_dir_all(&args.out).with_context(|| format!("{}: cannot create directory", args.out.display()))?;
-    let mut outputs = Staged::default();
-    outputs.write(&args.out.join(format!("{stem}.bricks.json")), |w| write_board(&solved, w))?;
+    let mut outputs = Staged::new();
+    let mut written = vec![args.out.join(format!("{stem}.bricks.json"))];
+    outputs.write_with(&written[0], |w| write_board(&solved, w))?;
     if !args.no_images {
-        outputs.write(&args.out.join(format!("{stem}.bricks.png")), |w| write_png(&solved, scale, w))?;
-        outputs.write(&args.out.join(format!("{stem}.bricks.svg")), |w| write_svg(&solved, w))?;
+        let png = args.out.join(format!("{stem}.bricks.png"));
+        outputs.write_with(&png, |w| write_png(&solved, scale, w))?;
+        written.push(png);
+        if args.scale.is_none() && scale < default_scale(&board) {
+            println!("wangfab: PNG at {scale} pixels per tile, to stay under {PNG_PIXELS} pixels (--scale sets it)");
+        }
     }
-    for path in outputs.commit()? {
+    if svg {
+        let svg = args.out.join(format!("{stem}.bricks.svg"));
+        outputs.write_with(&svg, |w| write_svg(&solved, w))?;
+        written.push(svg);
+    } else if !args.no_images {
+        println!(
+            "wangfab: no SVG: {} x {} tiles is over the {MAX_SVG_TILES} an SVG of one rectangle per brick stays usable at",
+            board.cols(),
+            board.rows()
+        );
+    }
+    outputs.commit()?;
+    for path in written {
         println!("{}", path.display());
     }
     Ok(ExitCode::SUCCESS)
@@ -96,6 +131,10 @@ pub fn run(args: BrickArgs) -> Result<ExitCode> {
 
 fn load(args: &BrickArgs) -> Result<Board> {
     let path = &args.input;
+    let max_memory = args.memory.max_memory;
+    let len = fs::metadata(path).with_context(|| format!("{}: cannot read", path.display()))?.len();
+    // A board file is held as text, then parsed (about 8 times its size at most).
+    check_memory(&format!("{}: a file of {len} bytes", path.display()), product(&[len, 8]), max_memory)?;
     let bytes = fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
     if !bytes.starts_with(b"\x89PNG") {
         if args.colors.is_some() || args.periodic || args.border.is_some() || args.hand.is_some() {
@@ -105,9 +144,9 @@ fn load(args: &BrickArgs) -> Result<Board> {
             std::str::from_utf8(&bytes).map_err(|_| anyhow::anyhow!("{}: not a board file or PNG", path.display()))?;
         return read_board(text).with_context(|| path.display().to_string());
     }
-    let mask = image::load_from_memory(&bytes).with_context(|| format!("{}: cannot decode PNG", path.display()))?;
+    let mask = decode_image(path, BOARD_BYTES_PER_CELL, max_memory)?;
     let hand = match &args.hand {
-        Some(hand) => Some(image::open(hand).with_context(|| format!("{}: cannot read image", hand.display()))?),
+        Some(hand) => Some(decode_image(hand, 2, max_memory)?),
         None => None,
     };
     let border = match args.border.unwrap_or(BorderArg::Random) {
@@ -136,9 +175,24 @@ fn report(board: &Board) -> ExitCode {
     })
 }
 
-fn check_scale(board: &Board, scale: u32) -> Result<()> {
+/// Pixels per tile without `--scale`: 16 (more when the colours need it).
+fn default_scale(board: &Board) -> u32 {
+    16.max(min_scale(board.colors()))
+}
+
+/// [`default_scale`], lowered (down to 1) so that the PNG stays within [`PNG_PIXELS`] and
+/// [`MAX_IMAGE_SIDE`].
+fn auto_scale(board: &Board) -> u32 {
+    let tiles = (board.cols() * board.rows()).max(1) as u64;
+    let fits = ((PNG_PIXELS / tiles) as f64).sqrt().floor() as u64;
+    let side = MAX_IMAGE_SIDE / board.cols().max(board.rows()) as u64;
+    default_scale(board).min(fits.min(side) as u32).max(1)
+}
+
+/// An explicit `--scale` must show every region of a tile; any scale, the image fit its side limit.
+fn check_scale(board: &Board, scale: u32, explicit: bool) -> Result<()> {
     let min = min_scale(board.colors());
-    if scale < min {
+    if explicit && scale < min {
         bail!("--scale {scale} is too small for {} colours: every brick needs --scale {min} or more", board.colors());
     }
     let side = board.cols().max(board.rows()) as u64 * scale as u64;
@@ -146,40 +200,4 @@ fn check_scale(board: &Board, scale: u32) -> Result<()> {
         bail!("the image would be {side} pixels wide; lower --scale or pass --no-images");
     }
     Ok(())
-}
-
-/// Outputs written to temporary files beside their destinations, renamed all together.
-#[derive(Default)]
-struct Staged {
-    files: Vec<(PathBuf, PathBuf)>,
-}
-
-impl Staged {
-    fn write(&mut self, dest: &Path, body: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>) -> Result<()> {
-        let name = dest.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-        let tmp = dest.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-        let file = File::create(&tmp).with_context(|| format!("{}: cannot create", tmp.display()))?;
-        self.files.push((tmp.clone(), dest.to_path_buf()));
-        let mut w = BufWriter::new(file);
-        body(&mut w).and_then(|()| w.flush()).with_context(|| format!("{}: cannot write", dest.display()))
-    }
-
-    fn commit(mut self) -> Result<Vec<PathBuf>> {
-        let mut done = Vec::new();
-        while let Some((tmp, dest)) = self.files.first().cloned() {
-            fs::rename(&tmp, &dest).with_context(|| format!("{}: cannot write", dest.display()))?;
-            self.files.remove(0);
-            done.push(dest);
-        }
-        Ok(done)
-    }
-}
-
-impl Drop for Staged {
-    /// Removes temporary files left by a failed run.
-    fn drop(&mut self) {
-        for (tmp, _) in &self.files {
-            let _ = fs::remove_file(tmp);
-        }
-    }
 }

@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use wangfab::export::fab::{ExportOptions, Page, export};
+use wangfab::export::Staged;
+use wangfab::export::fab::{ExportOptions, ExportReport, Page, export_staged};
 use wangfab::plan::{Plan, validate};
 
 const D: ExportOptions = ExportOptions::DEFAULT;
@@ -18,31 +19,31 @@ const SHOWN: usize = 20;
 #[derive(clap::Args, Clone, Debug)]
 pub struct ExportOpts {
     /// Side of one elementary cell, mm.
-    #[arg(long, default_value_t = D.tile_mm)]
+    #[arg(long, default_value_t = D.tile_mm, allow_negative_numbers = true)]
     pub tile_mm: f64,
     /// Width of the laser's cut, mm: cut paths run half of it outside the parts.
-    #[arg(long, default_value_t = D.kerf_mm)]
+    #[arg(long, default_value_t = D.kerf_mm, allow_negative_numbers = true)]
     pub kerf_mm: f64,
     /// Joint size, mm: a tab's head diameter (hooks on thin edges reach 0.8 of it).
-    #[arg(long, default_value_t = D.joint_mm)]
+    #[arg(long, default_value_t = D.joint_mm, allow_negative_numbers = true)]
     pub joint_mm: f64,
     /// Play between mating joints, mm.
-    #[arg(long, default_value_t = D.clearance_mm)]
+    #[arg(long, default_value_t = D.clearance_mm, allow_negative_numbers = true)]
     pub clearance_mm: f64,
     /// Narrowest black part the process makes, mm.
-    #[arg(long, default_value_t = D.min_feature_mm)]
+    #[arg(long, default_value_t = D.min_feature_mm, allow_negative_numbers = true)]
     pub min_feature_mm: f64,
     /// Plate thickness of the STL pieces, mm.
-    #[arg(long, default_value_t = D.thickness_mm)]
+    #[arg(long, default_value_t = D.thickness_mm, allow_negative_numbers = true)]
     pub thickness_mm: f64,
     /// Also write an STL per tile type (3D printing).
     #[arg(long)]
     pub stl: bool,
     /// Sheet size WxH, mm.
-    #[arg(long, default_value = "600x400", value_parser = parse_sheet)]
+    #[arg(long, default_value = "600x400", value_parser = parse_sheet, allow_negative_numbers = true)]
     pub sheet_mm: Sheet,
     /// Space between pieces on a sheet and around its edge, mm.
-    #[arg(long, default_value_t = D.spacing_mm)]
+    #[arg(long, default_value_t = D.spacing_mm, allow_negative_numbers = true)]
     pub spacing_mm: f64,
     /// Paper of the assembly guide.
     #[arg(long, value_enum, default_value_t = D.page)]
@@ -121,15 +122,22 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         Some(p) if !p.as_os_str().is_empty() => p.join("export"),
         _ => PathBuf::from("export"),
     });
-    write(&plan, &out, &args.opts)
+    let start = Instant::now();
+    let mut staged = Staged::new();
+    let report = stage_export(&plan, &out, &args.opts, &mut staged)?;
+    staged.commit()?;
+    print_report(&report, &out, &args.opts, start)
 }
 
-/// Exports `plan` into `out` and prints what was written; exit code 1 under `--strict` when the
-/// check found problems.
-pub fn write(plan: &Plan, out: &Path, opts: &ExportOpts) -> anyhow::Result<ExitCode> {
+/// Stages the fabrication files of `plan` in `out`.
+pub fn stage_export(plan: &Plan, out: &Path, opts: &ExportOpts, staged: &mut Staged) -> anyhow::Result<ExportReport> {
+    Ok(export_staged(plan, out, &opts.options()?, staged)?)
+}
+
+/// Prints what an export wrote into `out`; exit code 1 under `--strict` when the check found
+/// problems.
+pub fn print_report(report: &ExportReport, out: &Path, opts: &ExportOpts, start: Instant) -> anyhow::Result<ExitCode> {
     let options = opts.options()?;
-    let start = Instant::now();
-    let report = export(plan, out, &options)?;
     let pieces: usize = report.types.iter().map(|t| t.count).sum();
     let formats = if options.stl { "svg, dxf, stl" } else { "svg, dxf" };
     println!("wangfab: fabrication files in {}", out.display());

@@ -3,7 +3,9 @@
 mod brick;
 mod export;
 mod multiscale;
+mod memory;
 mod outputs;
+mod process;
 mod render;
 mod stages;
 mod sweep;
@@ -43,7 +45,14 @@ enum Command {
     View(view::ViewArgs),
 }
 
+/// Folds a message of several lines (a decoder's, a parser's) into one.
+fn one_line(message: &str) -> String {
+    message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
+}
+
 pub fn main() -> ExitCode {
+    process::ensure_runtime_dir();
+    process::remove_outputs_on_signals();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if e.use_stderr() => {
@@ -71,7 +80,7 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("wangfab: {err:#}");
+            eprintln!("wangfab: {}", one_line(&format!("{err:#}")));
             ExitCode::from(2)
         }
     }

@@ -4,8 +4,6 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use anyhow::Context;
-
 use super::stages::{format_times, stage};
 use wangfab::export::{Staged, render_cells, write_error_map, write_placement_map};
 use wangfab::gpu::{DeviceChoice, write_halftone_on};
@@ -31,7 +29,7 @@ pub fn pixels_per_cell(px: Option<usize>, plan: &Plan) -> usize {
     px.unwrap_or_else(|| (AUTO_MAX_SIDE / plan.grid.cols.max(plan.grid.rows)).clamp(1, DEFAULT_PX))
 }
 
-/// Creates `out` if needed and writes every output of `plan` into it.
+/// Stages every output of `plan` in `out` (created on commit if needed).
 pub fn write_outputs(
     plan: &Plan,
     out: &Path,
@@ -39,10 +37,9 @@ pub fn write_outputs(
     write_plan: bool,
     device: DeviceChoice,
     times: &mut Vec<(&'static str, Duration)>,
+    staged: &mut Staged,
 ) -> anyhow::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the output folder", out.display()))?;
     let tiles = render_cells(plan).map_err(|e| anyhow::anyhow!("cannot render the plan: {e}"))?;
-    let mut staged = Staged::new();
     let mut written = Vec::new();
     if write_plan {
         let p = out.join("plan.json");
@@ -50,13 +47,12 @@ pub fn write_outputs(
         written.push(p);
     }
     let halftone = out.join("halftone.png");
-    let renderer = stage(times, "render", || write_halftone_on(device, &tiles, px, &halftone, &mut staged))?;
+    let renderer = stage(times, "render", || write_halftone_on(device, &tiles, px, &halftone, staged))?;
     println!("wangfab: {renderer}");
     let placement = out.join("placement.png");
     let error = out.join("error.png");
-    write_placement_map(plan, &placement, &mut staged)?;
-    write_error_map(plan, &error, &mut staged)?;
-    staged.commit()?;
+    write_placement_map(plan, &placement, staged)?;
+    write_error_map(plan, &error, staged)?;
     written.extend([halftone, placement, error]);
     Ok(written)
 }

@@ -7,6 +7,7 @@ use anyhow::Context;
 
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
+use wangfab::export::Staged;
 use wangfab::gpu::DeviceChoice;
 use wangfab::plan::{Plan, validate};
 
@@ -40,7 +41,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         _ => PathBuf::from("."),
     });
     let px = pixels_per_cell(args.px, &plan);
-    let written = write_outputs(&plan, &out, px, false, args.device, &mut times)?;
+    let mut staged = Staged::new();
+    let written = write_outputs(&plan, &out, px, false, args.device, &mut times, &mut staged)?;
+    staged.commit()?;
     println!("wangfab: rendered {}", path.display());
     print_summary(&plan, &times, &written);
     Ok(ExitCode::SUCCESS)

@@ -2,16 +2,20 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Instant;
 
 use anyhow::Context;
 
-use super::export::{ExportOpts, write as write_export};
+use super::export::{ExportOpts, print_report, stage_export};
+use super::memory::MemoryOpts;
 use super::multiscale::MultiScaleArgs;
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use super::tileset::TileSetOpts;
 use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
+use wangfab::export::{Staged, check_writable};
 use wangfab::gpu::{DeviceChoice, select_scorer};
+use wangfab::limits::check_grid;
 use wangfab::plan::validate;
 use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::{PsiTarget, allocate, search_psi, tile_at};
@@ -62,6 +66,8 @@ pub struct TileArgs {
     pub export: bool,
     #[command(flatten)]
     pub fab: ExportOpts,
+    #[command(flatten)]
+    pub memory: MemoryOpts,
 }
 
 /// Rows for `cols` columns that keep the input's aspect ratio.
@@ -76,15 +82,21 @@ pub fn load_grid(
     values: InputValues,
     cols: usize,
     rows: Option<usize>,
+    max_memory: u64,
 ) -> anyhow::Result<(Field, usize)> {
     if cols == 0 || rows == Some(0) {
         anyhow::bail!("--cols and --rows must be at least 1");
     }
-    let field = load_field(image, LoadOptions { values })?;
+    let check = |rows: usize| -> anyhow::Result<()> {
+        if cols.saturating_mul(rows) > MAX_CELLS {
+            anyhow::bail!("{cols} x {rows} cells is more than the {MAX_CELLS} this build tiles");
+        }
+        Ok(check_grid(cols, rows, max_memory)?)
+    };
+    check(rows.unwrap_or(1))?;
+    let field = load_field(image, LoadOptions { values, max_memory })?;
     let rows = rows.unwrap_or_else(|| rows_for(cols, field.width, field.height));
-    if cols.saturating_mul(rows) > MAX_CELLS {
-        anyhow::bail!("{cols} x {rows} cells is more than the {MAX_CELLS} this build tiles");
-    }
+    check(rows)?;
     Ok((field, rows))
 }
 
@@ -101,7 +113,9 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         args.fab.options()?;
     }
     let mut times = Vec::new();
-    let (field, rows) = stage(&mut times, "load", || load_grid(&args.image, args.values, args.cols, args.rows))?;
+    let (field, rows) = stage(&mut times, "load", || {
+        load_grid(&args.image, args.values, args.cols, args.rows, args.memory.max_memory)
+    })?;
     let opts = args.multiscale.options(&args.tileset, args.psi, args.cols, rows)?;
     // A type budget with a piece budget and no tile set given: the allocation search builds them.
     let source = match (opts.max_types, args.target_pieces) {
@@ -116,9 +130,8 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     };
     let mapping = Mapping { mode: args.range, range };
     let map = density_map(&field, args.cols, rows, mapping);
-    // Fail on an unusable output folder before any work (it stays empty until the end).
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
+    // Fail on an unusable output folder before any work (nothing is created until the end).
+    check_writable(&args.out)?;
     let (scorer, device_line) = select_scorer(args.device)?;
     println!("wangfab: {device_line}");
     let scorer = scorer.as_ref();
@@ -156,7 +169,15 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let plan = tiled.plan;
     validate(&plan).map_err(|e| anyhow::anyhow!("internal error: the plan does not validate: {e}"))?;
     let px = pixels_per_cell(args.px, &plan);
-    let written = write_outputs(&plan, &args.out, px, true, args.device, &mut times)?;
+    // The plan, its renders and (with --export) the cut files are committed together.
+    let mut staged = Staged::new();
+    let written = write_outputs(&plan, &args.out, px, true, args.device, &mut times, &mut staged)?;
+    let export_dir = args.out.join("export");
+    let export = match args.export {
+        true => Some((Instant::now(), stage_export(&plan, &export_dir, &args.fab, &mut staged)?)),
+        false => None,
+    };
+    staged.commit()?;
     println!(
         "wangfab: {} -> {:?} tiling, sizes {:?}, psi {:.4}",
         args.image.display(),
@@ -175,8 +196,8 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         );
     }
     print_summary(&plan, &times, &written);
-    if args.export {
-        return write_export(&plan, &args.out.join("export"), &args.fab);
+    if let Some((start, report)) = export {
+        return print_report(&report, &export_dir, &args.fab, start);
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -203,6 +224,7 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         tileset: TileSetOpts::default(),
         export: false,
         fab: ExportOpts::default(),
+        memory: MemoryOpts::default(),
     };
     let result = run(args);
     let _ = std::fs::remove_dir_all(&dir);

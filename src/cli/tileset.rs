@@ -10,6 +10,7 @@ use wangfab::export::Staged;
 use wangfab::matching::error::MAX_K;
 use wangfab::tile::Rule;
 use wangfab::tileset::generate::Generator;
+use wangfab::tileset::cost::check_build;
 use wangfab::tileset::{TileSet, TileSetParams};
 
 /// The paper's edge widths for densities 0.1, 0.5 and 0.9 (section 4.2).
@@ -92,8 +93,16 @@ impl TileSetOpts {
                 let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
                 TileSet::from_json(path, &text)?
             }
-            None => TileSet::build(self.params()?)?,
+            None => {
+                let params = self.params()?;
+                // Refused before the elementary set is built, not after.
+                sizes.iter().try_for_each(|&k| check_build(params.colors, k, self.generator))?;
+                TileSet::build(params)?
+            }
         };
+        for &k in sizes.iter().filter(|&&k| !set.combined.iter().any(|t| t.k == k)) {
+            check_build(set.colors(), k, self.generator)?;
+        }
         set.add_rcs(&sizes, self.generator, self.seed);
         Ok(set)
     }
@@ -151,9 +160,6 @@ pub fn run(args: TilesetArgs) -> anyhow::Result<ExitCode> {
         print_combined(&set, k);
     }
     println!("built in {:.0} ms", times[0].1.as_secs_f64() * 1e3);
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
-    }
     let mut staged = Staged::new();
     staged.write(&args.out, set.to_json().as_bytes())?;
     staged.commit()?;

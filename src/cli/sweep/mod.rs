@@ -6,7 +6,6 @@ mod pareto;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 
 use super::multiscale::MultiScaleArgs;
 use super::tile::load_grid;
@@ -44,6 +43,8 @@ pub struct SweepArgs {
     pub multiscale: MultiScaleArgs,
     #[command(flatten)]
     pub tileset: TileSetOpts,
+    #[command(flatten)]
+    pub memory: crate::cli::memory::MemoryOpts,
 }
 
 fn parse_range(s: &str) -> anyhow::Result<Vec<f64>> {
@@ -75,13 +76,12 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         return pareto::run(&args, types, &parse_pieces(pieces)?);
     }
     let psis = parse_range(&args.psi)?;
-    let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows)?;
+    let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows, args.memory.max_memory)?;
     let opts = args.multiscale.options(&args.tileset, psis[0], args.cols, rows)?;
     let set = args.tileset.load_or_build()?;
     let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };
     let map = density_map(&field, args.cols, rows, mapping);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
+    wangfab::export::check_writable(&args.out)?;
     let (scorer, device_line) = select_scorer(args.device)?;
     println!("wangfab: {device_line}");
     let mut csv = String::from(

@@ -3,8 +3,6 @@
 
 use std::process::ExitCode;
 
-use anyhow::Context;
-
 use super::SweepArgs;
 use crate::cli::tile::load_grid;
 use wangfab::density::{Mapping, RangeMode, density_map};
@@ -16,13 +14,12 @@ pub fn run(args: &SweepArgs, types: &[usize], pieces: &[usize]) -> anyhow::Resul
     if types.is_empty() || types.contains(&0) {
         anyhow::bail!("--types {types:?} must list budgets of at least 1 type");
     }
-    let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows)?;
+    let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows, args.memory.max_memory)?;
     let opts = args.multiscale.options(&args.tileset, 0.0, args.cols, rows)?;
     let params = args.tileset.params()?;
     let mapping = Mapping { mode: RangeMode::Linear, range: params.density_range };
     let map = density_map(&field, args.cols, rows, mapping);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
+    wangfab::export::check_writable(&args.out)?;
     let (scorer, device_line) = select_scorer(args.device)?;
     println!("wangfab: {device_line}");
     let generator = (args.tileset.generator, args.tileset.seed);
