@@ -1,5 +1,5 @@
 //! Every region shape inside a 4 x 4 box (all 2^16 - 1 subsets, each connected component a
-//! board), with random boundaries, against a brute-force backtracking solver.
+//! board), with random boundaries, plain and periodic, against a brute-force backtracking solver.
 
 #[path = "brick_common.rs"]
 mod common;
@@ -41,7 +41,8 @@ fn every_shape_in_a_4x4_box_agrees_with_brute_force() {
         }
     }
     assert!(refuted > 1000 && solved > 100_000, "solved {solved}, refuted {refuted}");
-    assert!(undecided < 400, "undecided {undecided}");
+    // Every periodic board is decided too: the rings of a torus by the exact search.
+    assert_eq!(undecided, 0, "undecided");
 }
 
 /// Theorem 13 on the shape: `always solvable` exactly for components that contain a cycle.

@@ -18,6 +18,7 @@ pub mod io;
 pub mod mask;
 pub mod pattern;
 pub mod render;
+mod search;
 mod sequential;
 pub mod solve;
 pub mod tiles;

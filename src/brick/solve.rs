@@ -7,7 +7,8 @@
 //!    ([`cycle`](super::cycle)). By Theorem 13 such a component is always solvable.
 //!
 //! On a torus a cycle may run straight round it without a corner; then a cycle with a corner is
-//! looked for among the traversal's other cycles, and failing that [`torus`](super::torus) decides.
+//! looked for among the traversal's other cycles, and failing that [`torus`](super::torus) decides
+//! a component with one such cycle, and an exact [`search`](super::search) one with several.
 
 use std::fmt;
 
@@ -19,6 +20,7 @@ use super::board::Board;
 use super::condition::Condition;
 use super::cycle::{chordless_with_corner, cycle_sides, has_corner, tile_cycle};
 use super::grid::{FREE, Grid};
+use super::search::{Searched, search};
 use super::sequential::tile_towards_roots;
 use super::tiles::BrickTiles;
 use super::tileset::Permissive;
@@ -51,7 +53,8 @@ pub enum Outcome {
         cell: (usize, usize),
         reason: String,
     },
-    /// A torus component with several straight cycles and no cycle with a corner.
+    /// A torus component with several straight cycles and no cycle with a corner, too large for
+    /// the exact search.
     Unsupported(String),
 }
 
@@ -238,8 +241,20 @@ impl Solver {
         }
         let cells = self.work.order.len();
         if count > 1 {
-            let why = format!("{count} cycles all run straight round the torus; only one such cycle is supported");
-            return (Shape::StraightCycles, cells, Outcome::Unsupported(why));
+            let order: Vec<usize> = self.work.order.iter().map(|&i| i as usize).collect();
+            let outcome = match search(&mut self.grid, &order, self.colors) {
+                Searched::Solved => Outcome::Solved,
+                Searched::NoTiling => Outcome::NoTiling {
+                    cell: self.grid.coords(order[0]),
+                    reason: format!(
+                        "({count} cycles all run straight round the torus) an exhaustive search finds no tiling"
+                    ),
+                },
+                Searched::GaveUp(why) => Outcome::Unsupported(format!(
+                    "{count} cycles all run straight round the torus and {why}"
+                )),
+            };
+            return (Shape::StraightCycles, cells, outcome);
         }
         let outcome = match tile_straight_ring(&mut self.grid, &mut self.work, &straight, self.colors, &mut self.rng) {
             Ok(()) => Outcome::Solved,
