@@ -17,7 +17,7 @@ pub const MAX_SIDE: u32 = 1 << 16;
 /// Reads and decodes the image at `path`. `per_pixel` is what the caller keeps per pixel after
 /// decoding (bytes), counted in the memory estimate with the decoded image itself.
 pub fn decode_image(path: &Path, per_pixel: u64, max_memory: u64) -> Result<DynamicImage, Error> {
-    let bad = |why: String| Error::Input { path: path.to_path_buf(), why };
+    let bad = |why: String| Error::Input { path: path.to_path_buf(), why: crate::one_line(&why) };
     let len = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?.len();
     check_memory(&format!("{}: a file of {len} bytes", path.display()), len, max_memory)?;
     let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;

@@ -23,6 +23,11 @@ pub mod viewer;
 
 use std::path::PathBuf;
 
+/// Folds a message of several lines (a parser's, a decoder's) into one, as every [`Error`] is.
+pub fn one_line(message: &str) -> String {
+    message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
+}
+
 /// Errors the library reports; each displays as one line naming the input and the problem.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {

@@ -45,11 +45,6 @@ enum Command {
     View(view::ViewArgs),
 }
 
-/// Folds a message of several lines (a decoder's, a parser's) into one.
-fn one_line(message: &str) -> String {
-    message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
-}
-
 pub fn main() -> ExitCode {
     process::ensure_runtime_dir();
     process::remove_outputs_on_signals();
@@ -80,7 +75,7 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("wangfab: {}", one_line(&format!("{err:#}")));
+            eprintln!("wangfab: {}", wangfab::one_line(&format!("{err:#}")));
             ExitCode::from(2)
         }
     }

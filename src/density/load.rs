@@ -47,7 +47,7 @@ pub fn load_field(path: &Path, opts: LoadOptions) -> Result<Field, Error> {
         let len = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?.len();
         check_memory(&format!("{}: a file of {len} bytes", path.display()), product(&[len, 2]), opts.max_memory)?;
         let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
-        let (width, height, values) = read_npy(&bytes).map_err(bad)?;
+        let (width, height, values) = read_npy(&bytes).map_err(|e| bad(crate::one_line(&e)))?;
         let invert = opts.values == InputValues::Luminance;
         Field { width, height, values: values.into_iter().map(|v| if invert { 1.0 - v } else { v }).collect() }
     } else {
@@ -74,6 +74,7 @@ pub fn load_field(path: &Path, opts: LoadOptions) -> Result<Field, Error> {
 
 /// A 2-D little- or big-endian `f4`/`f8` array in C order, as rows x columns.
 fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
+    check_npy_shape(bytes)?;
     let npy = npyz::NpyFile::new(bytes).map_err(|e| format!("not a .npy file: {e}"))?;
     let item = npy.dtype().num_bytes().unwrap_or(0) as u64;
     let shape: Vec<u64> = npy.shape().to_vec();
@@ -100,4 +101,29 @@ fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
         return Err(format!("dtype {descr} is not a float array (f4 or f8)"));
     };
     Ok((cols, rows, values))
+}
+
+/// The `shape` of a `.npy` header, read before the parser sees it: the parser multiplies the
+/// dimensions without checking, so shapes whose size overflows are refused here. Headers this does
+/// not understand are left to the parser's own errors.
+fn check_npy_shape(bytes: &[u8]) -> Result<(), String> {
+    let header = match bytes.get(6) {
+        Some(1) => bytes.get(8..10).map(|l| 10..10 + u16::from_le_bytes([l[0], l[1]]) as usize),
+        Some(2 | 3) => bytes.get(8..12).map(|l| 12..12 + u32::from_le_bytes([l[0], l[1], l[2], l[3]]) as usize),
+        _ => None,
+    };
+    let Some(text) = header.and_then(|r| bytes.get(r)).and_then(|h| std::str::from_utf8(h).ok()) else {
+        return Ok(());
+    };
+    let Some(dims) = text.split_once("'shape'").and_then(|(_, rest)| rest.split_once('(')).and_then(|(_, r)| r.split_once(')')) else {
+        return Ok(());
+    };
+    // Bytes of the widest element times every dimension (zeros too: the parser multiplies them
+    // in its own order).
+    let mut size: u64 = 16;
+    for d in dims.0.split(',').map(str::trim).filter(|d| !d.is_empty()) {
+        let Ok(d) = d.parse::<u64>() else { return Ok(()) };
+        size = size.checked_mul(d.max(1)).ok_or_else(|| format!("array shape ({}) is too large", dims.0.trim()))?;
+    }
+    Ok(())
 }

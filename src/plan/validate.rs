@@ -45,7 +45,12 @@ fn check_geometry(plan: &Plan, ty: &TileType) -> Result<(), String> {
             return Err(format!("tile type {}: density is not its geometry's", ty.id));
         }
     }
-    let Some(parts) = &ty.parts else { return Ok(()) };
+    let Some(parts) = &ty.parts else {
+        return match ty.shape {
+            Some(_) => Ok(()),
+            None => Err(format!("tile type {}: has neither a shape nor parts", ty.id)),
+        };
+    };
     if parts.len() != k * k {
         return Err(format!("tile type {}: {} parts for size {k}", ty.id, parts.len()));
     }
