@@ -3,7 +3,7 @@
 //! signal in the middle of writing; and a proptest-driven fuzz suite of structured mutations of
 //! plans, tile sets, boards, images and `.npy` headers against the library's loaders (thousands
 //! of cases) and the binary (a few dozen), with the same contract: no panic, one-line errors,
-//! nothing written.
+//! nothing written. The fuzz cases are drawn from a fixed seed, so every run tries the same ones.
 
 mod common;
 
@@ -13,6 +13,7 @@ use std::process::{Command, Output};
 use std::sync::OnceLock;
 
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use serde_json::Value;
 
 use common::data;
@@ -227,6 +228,9 @@ fn absurd_numbers_are_refused_before_any_work() {
     tile(&["--cols", "10", "--colors", "6"], "4x4 tiles for 6 colours would take about");
     tile(&["--cols", "10", "--sizes", "1,2,4,8"], "8x8 tiles for 3 colours would take about");
     tile(&["--cols", "10", "--max-memory", "lots"], "is not a size");
+    tile(&["--cols", "10", "--psi", "-1"], "--psi -1 must be a number in [0, 1]");
+    tile(&["--cols", "10", "--sigma", "1e308"], "--sigma 1e308 must be");
+    tile(&["--cols", "10", "--colors", "300"], "--colors 300 must be 2 to 6");
     let mask = data("brick/smiley-mask.png");
     assert_refused(&["brick", s(&mask), "--colors", "0", "--out", "o"], dir.path(), "at least 3 colours");
 }
@@ -557,7 +561,7 @@ fn npy_file(descr: &str, fortran: bool, shape: &[u64], data: usize, garbage: Opt
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 700, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 700, failure_persistence: None, rng_seed: RngSeed::Fixed(16), ..ProptestConfig::default() })]
 
     #[test]
     fn fuzzed_plans_validate_or_fail_in_one_line(ms in mutations()) {
@@ -617,7 +621,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 150, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 150, failure_persistence: None, rng_seed: RngSeed::Fixed(16), ..ProptestConfig::default() })]
 
     #[test]
     fn fuzzed_tile_sets_load_or_fail_in_one_line(ms in mutations()) {
@@ -629,7 +633,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 40, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 40, failure_persistence: None, rng_seed: RngSeed::Fixed(16), ..ProptestConfig::default() })]
 
     /// The binary on fuzzed plans: exit 0 with its outputs, or exit 2 with one line and nothing
     /// written.

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use super::tileset::TileSetOpts;
 use wangfab::density::{DensityMap, LoadOptions, density_map, load_field};
+use wangfab::limits::number;
 use wangfab::matching::ScoreParams;
 use wangfab::plan::{DEFAULT_SIGMA, MAX_SIGMA};
 use wangfab::tiling::{MultiScaleOptions, Objective, Order, Strategy};
@@ -29,14 +30,14 @@ pub struct MultiScaleArgs {
     #[arg(long)]
     pub adaptive_psi: bool,
     /// Mean gradient magnitude below which a superpixel is uniform (weight set 0.2/0.6/0.2).
-    #[arg(long, default_value_t = 0.04)]
+    #[arg(long, default_value_t = 0.04, allow_negative_numbers = true)]
     pub gradient_threshold: f64,
     /// What the elementary level minimises: the cell error or the perceived (Gaussian-filtered)
     /// error.
     #[arg(long, value_enum, default_value_t = Objective::Cell)]
     pub objective: Objective,
     /// The perceived error's Gaussian, in cells (reported in the stats under either objective).
-    #[arg(long, default_value_t = DEFAULT_SIGMA)]
+    #[arg(long, default_value_t = DEFAULT_SIGMA, allow_negative_numbers = true)]
     pub sigma: f64,
 }
 
@@ -71,11 +72,11 @@ impl MultiScaleArgs {
             if v.is_finite() && (0.0..=1.0).contains(&v) {
                 Ok(v)
             } else {
-                Err(anyhow::anyhow!("--{name} {v} must be a number in [0, 1]"))
+                Err(anyhow::anyhow!("--{name} {} must be a number in [0, 1]", number(v)))
             }
         };
         if !(self.sigma.is_finite() && (0.0..=MAX_SIGMA).contains(&self.sigma)) {
-            anyhow::bail!("--sigma {} must be a number of cells in [0, {MAX_SIGMA}]", self.sigma);
+            anyhow::bail!("--sigma {} must be a number of cells in [0, {MAX_SIGMA}]", number(self.sigma));
         }
         let keep_fine = match &self.keep_fine {
             Some(path) => Some(fine_mask(path, cols, rows)?),

@@ -15,7 +15,7 @@ use super::tileset::TileSetOpts;
 use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
 use wangfab::export::{Staged, check_writable};
 use wangfab::gpu::{DeviceChoice, select_scorer};
-use wangfab::limits::check_grid;
+use wangfab::limits::{check_grid, number};
 use wangfab::plan::validate;
 use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::{PsiTarget, allocate, search_psi, tile_at};
@@ -44,14 +44,14 @@ pub struct TileArgs {
     #[arg(long, value_enum, default_value_t = InputValues::Auto)]
     pub values: InputValues,
     /// Matching threshold psi: the largest Eq. 1 error a 2x2 or 4x4 tile may have.
-    #[arg(long, default_value_t = 0.08)]
+    #[arg(long, default_value_t = 0.08, allow_negative_numbers = true)]
     pub psi: f64,
     /// Pick psi by binary search: the smallest error with at most N pieces.
     #[arg(long, conflicts_with = "target_error")]
     pub target_pieces: Option<usize>,
     /// Pick psi by binary search: the fewest pieces with error at most E (the mean cell error, or
     /// the perceived error under --objective perceived).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub target_error: Option<f64>,
     /// Where the matching kernel and the halftone renderer run.
     #[arg(long, value_enum, default_value_t = DeviceChoice::Auto)]
@@ -138,7 +138,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let target = match (args.target_pieces, args.target_error) {
         (Some(n), _) => Some(PsiTarget::Pieces(n)),
         (None, Some(e)) if e.is_finite() && e >= 0.0 => Some(PsiTarget::Error(e)),
-        (None, Some(e)) => anyhow::bail!("--target-error {e} must be a non-negative number"),
+        (None, Some(e)) => anyhow::bail!("--target-error {} must be a non-negative number", number(e)),
         (None, None) => None,
     };
     let tiled = match source {

@@ -10,6 +10,7 @@ use wangfab::export::Staged;
 use wangfab::matching::error::MAX_K;
 use wangfab::tile::Rule;
 use wangfab::tileset::generate::Generator;
+use wangfab::limits::number;
 use wangfab::tileset::cost::check_build;
 use wangfab::tileset::{TileSet, TileSetParams};
 
@@ -26,7 +27,7 @@ pub struct TileSetOpts {
     #[arg(long)]
     pub colors: Option<usize>,
     /// Thinnest black band / smallest hole, in tile sides [default: 0.03].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub min_feature: Option<f64>,
     /// Interior variants per boundary class (same edges, other densities; 1 = the paper's RES)
     /// [default: 1].
@@ -65,7 +66,7 @@ impl TileSetOpts {
         }
         if let Some(m) = self.min_feature {
             if !(m.is_finite() && m > 0.0 && m < 0.2) {
-                anyhow::bail!("--min-feature {m} must be a number in (0, 0.2)");
+                anyhow::bail!("--min-feature {} must be a number in (0, 0.2)", number(m));
             }
             p.min_feature = m;
         }
@@ -95,6 +96,9 @@ impl TileSetOpts {
             }
             None => {
                 let params = self.params()?;
+                if !(2..=6).contains(&params.colors) {
+                    anyhow::bail!("--colors {} must be 2 to 6", params.colors);
+                }
                 // Refused before the elementary set is built, not after.
                 sizes.iter().try_for_each(|&k| check_build(params.colors, k, self.generator))?;
                 TileSet::build(params)?

@@ -104,8 +104,8 @@ fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
 }
 
 /// The `shape` of a `.npy` header, read before the parser sees it: the parser multiplies the
-/// dimensions without checking, so shapes whose size overflows are refused here. Headers this does
-/// not understand are left to the parser's own errors.
+/// dimensions without checking, so shapes whose size overflows, or that are not plain sizes, are
+/// refused here. Headers without a shape are left to the parser's own errors.
 fn check_npy_shape(bytes: &[u8]) -> Result<(), String> {
     let header = match bytes.get(6) {
         Some(1) => bytes.get(8..10).map(|l| 10..10 + u16::from_le_bytes([l[0], l[1]]) as usize),
@@ -115,14 +115,16 @@ fn check_npy_shape(bytes: &[u8]) -> Result<(), String> {
     let Some(text) = header.and_then(|r| bytes.get(r)).and_then(|h| std::str::from_utf8(h).ok()) else {
         return Ok(());
     };
-    let Some(dims) = text.split_once("'shape'").and_then(|(_, rest)| rest.split_once('(')).and_then(|(_, r)| r.split_once(')')) else {
+    let Some(dims) = text.split_once("shape").and_then(|(_, rest)| rest.split_once('(')).and_then(|(_, r)| r.split_once(')'))
+    else {
         return Ok(());
     };
     // Bytes of the widest element times every dimension (zeros too: the parser multiplies them
     // in its own order).
     let mut size: u64 = 16;
     for d in dims.0.split(',').map(str::trim).filter(|d| !d.is_empty()) {
-        let Ok(d) = d.parse::<u64>() else { return Ok(()) };
+        // Python 2's numpy wrote long integers as `3L`.
+        let d: u64 = d.trim_end_matches('L').parse().map_err(|_| format!("array shape ({}) is not a list of sizes", dims.0.trim()))?;
         size = size.checked_mul(d.max(1)).ok_or_else(|| format!("array shape ({}) is too large", dims.0.trim()))?;
     }
     Ok(())

@@ -10,6 +10,7 @@ use super::class_count;
 use super::combined::representative_patches;
 use super::generate::Generator;
 use crate::Error;
+use crate::limits::number;
 
 /// Seconds per dynamic-programming step (the slower of the two calibrations, rounded up).
 const SECONDS_PER_STEP: f64 = 5e-8;
@@ -32,8 +33,9 @@ pub fn check_build(colors: usize, k: usize, generator: Generator) -> Result<(), 
     let s = build_seconds(colors, k, generator);
     if s > MAX_BUILD_SECONDS {
         return Err(Error::Param(format!(
-            "building the {k}x{k} tiles for {colors} colours would take about {s:.0} s ({} boundary classes, \
+            "building the {k}x{k} tiles for {colors} colours would take about {} s ({} boundary classes, \
              exact generator): use fewer --colors, drop {k} from --sizes, or pass --generator paper",
+            number(s.round()),
             class_count(colors)
         )));
     }
