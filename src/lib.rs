@@ -11,6 +11,8 @@ pub mod brick;
 pub mod density;
 pub mod export;
 pub mod gpu;
+pub mod input;
+pub mod limits;
 pub mod matching;
 pub mod plan;
 pub mod tile;
@@ -20,6 +22,11 @@ pub mod tiling;
 pub mod viewer;
 
 use std::path::PathBuf;
+
+/// Folds a message of several lines (a parser's, a decoder's) into one, as every [`Error`] is.
+pub fn one_line(message: &str) -> String {
+    message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
+}
 
 /// Errors the library reports; each displays as one line naming the input and the problem.
 #[derive(Debug, thiserror::Error)]

@@ -3,7 +3,9 @@
 mod brick;
 mod export;
 mod multiscale;
+mod memory;
 mod outputs;
+mod process;
 mod render;
 mod stages;
 mod sweep;
@@ -44,6 +46,8 @@ enum Command {
 }
 
 pub fn main() -> ExitCode {
+    process::ensure_runtime_dir();
+    process::remove_outputs_on_signals();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if e.use_stderr() => {
@@ -71,7 +75,7 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("wangfab: {err:#}");
+            eprintln!("wangfab: {}", wangfab::one_line(&format!("{err:#}")));
             ExitCode::from(2)
         }
     }

@@ -2,16 +2,20 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Instant;
 
 use anyhow::Context;
 
-use super::export::{ExportOpts, write as write_export};
+use super::export::{ExportOpts, print_report, stage_export};
+use super::memory::MemoryOpts;
 use super::multiscale::{Engine, MultiScaleArgs};
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use super::tileset::TileSetOpts;
 use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
+use wangfab::export::{Staged, check_writable};
 use wangfab::gpu::{DeviceChoice, select_scorer};
+use wangfab::limits::{check_grid, number};
 use wangfab::plan::validate;
 use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::rd::{Aim, LAMBDA_MAX, tile_rd};
@@ -42,10 +46,10 @@ pub struct TileArgs {
     pub values: InputValues,
     /// Matching threshold psi of the psi pipeline: the largest Eq. 1 error a 2x2 or 4x4 tile may
     /// have [default: 0.08]; selects the psi pipeline unless --strategy is given.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub psi: Option<f64>,
     /// The rate-distortion tiler's price of one piece, in units of cell error [default: 0.02].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub lambda: Option<f64>,
     /// At most N pieces, with the least error found (lambda, or psi, searched); below the fewest
     /// possible (every aligned superpixel at its largest size) a one-line error names it.
@@ -53,7 +57,7 @@ pub struct TileArgs {
     pub target_pieces: Option<usize>,
     /// The fewest pieces found with error at most E (the mean cell error, or the perceived error
     /// under --objective perceived).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub target_error: Option<f64>,
     /// Where the matching kernel and the halftone renderer run.
     #[arg(long, value_enum, default_value_t = DeviceChoice::Auto)]
@@ -68,6 +72,8 @@ pub struct TileArgs {
     pub export: bool,
     #[command(flatten)]
     pub fab: ExportOpts,
+    #[command(flatten)]
+    pub memory: MemoryOpts,
 }
 
 /// The rate-distortion tiler's default price of a piece.
@@ -93,15 +99,21 @@ pub fn load_grid(
     values: InputValues,
     cols: usize,
     rows: Option<usize>,
+    max_memory: u64,
 ) -> anyhow::Result<(Field, usize)> {
     if cols == 0 || rows == Some(0) {
         anyhow::bail!("--cols and --rows must be at least 1");
     }
-    let field = load_field(image, LoadOptions { values })?;
+    let check = |rows: usize| -> anyhow::Result<()> {
+        if cols.saturating_mul(rows) > MAX_CELLS {
+            anyhow::bail!("{cols} x {rows} cells is more than the {MAX_CELLS} this build tiles");
+        }
+        Ok(check_grid(cols, rows, max_memory)?)
+    };
+    check(rows.unwrap_or(1))?;
+    let field = load_field(image, LoadOptions { values, max_memory })?;
     let rows = rows.unwrap_or_else(|| rows_for(cols, field.width, field.height));
-    if cols.saturating_mul(rows) > MAX_CELLS {
-        anyhow::bail!("{cols} x {rows} cells is more than the {MAX_CELLS} this build tiles");
-    }
+    check(rows)?;
     Ok((field, rows))
 }
 
@@ -118,7 +130,9 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         args.fab.options()?;
     }
     let mut times = Vec::new();
-    let (field, rows) = stage(&mut times, "load", || load_grid(&args.image, args.values, args.cols, args.rows))?;
+    let (field, rows) = stage(&mut times, "load", || {
+        load_grid(&args.image, args.values, args.cols, args.rows, args.memory.max_memory)
+    })?;
     let engine = args.multiscale.engine(args.psi);
     if engine != Engine::Rd && args.lambda.is_some() {
         anyhow::bail!("--lambda prices pieces for --strategy rd, not {engine:?}");
@@ -127,12 +141,12 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let target = match (args.target_pieces, args.target_error) {
         (Some(n), _) => Some(PsiTarget::Pieces(n)),
         (None, Some(e)) if e.is_finite() && e >= 0.0 => Some(PsiTarget::Error(e)),
-        (None, Some(e)) => anyhow::bail!("--target-error {e} must be a non-negative number"),
+        (None, Some(e)) => anyhow::bail!("--target-error {} must be a non-negative number", number(e)),
         (None, None) => None,
     };
     let lambda = args.lambda.unwrap_or(DEFAULT_LAMBDA);
     if !(lambda.is_finite() && (0.0..=LAMBDA_MAX).contains(&lambda)) {
-        anyhow::bail!("--lambda {lambda} must be a number in [0, {LAMBDA_MAX}]");
+        anyhow::bail!("--lambda {} must be a number in [0, {LAMBDA_MAX}]", number(lambda));
     }
     // A type budget with a piece budget and no tile set given: the psi pipeline's allocation
     // search builds them; the rate-distortion tiler takes variants by the budget.
@@ -153,9 +167,8 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     };
     let mapping = Mapping { mode: args.range, range };
     let map = density_map(&field, args.cols, rows, mapping);
-    // Fail on an unusable output folder before any work (it stays empty until the end).
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
+    // Fail on an unusable output folder before any work (nothing is created until the end).
+    check_writable(&args.out)?;
     let (scorer, device_line) = select_scorer(args.device)?;
     println!("wangfab: {device_line}");
     let scorer = scorer.as_ref();
@@ -203,7 +216,15 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let plan = tiled.plan;
     validate(&plan).map_err(|e| anyhow::anyhow!("internal error: the plan does not validate: {e}"))?;
     let px = pixels_per_cell(args.px, &plan);
-    let written = write_outputs(&plan, &args.out, px, true, args.device, &mut times)?;
+    // The plan, its renders and (with --export) the cut files are committed together.
+    let mut staged = Staged::new();
+    let written = write_outputs(&plan, &args.out, px, true, args.device, &mut times, &mut staged)?;
+    let export_dir = args.out.join("export");
+    let export = match args.export {
+        true => Some((Instant::now(), stage_export(&plan, &export_dir, &args.fab, &mut staged)?)),
+        false => None,
+    };
+    staged.commit()?;
     if engine != Engine::Rd {
         println!(
             "wangfab: {} -> {:?} tiling, sizes {:?}, psi {:.4}",
@@ -224,8 +245,8 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         );
     }
     print_summary(&plan, &times, &written);
-    if args.export {
-        return write_export(&plan, &args.out.join("export"), &args.fab);
+    if let Some((start, report)) = export {
+        return print_report(&report, &export_dir, &args.fab, start);
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -253,6 +274,7 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         tileset: TileSetOpts::default(),
         export: false,
         fab: ExportOpts::default(),
+        memory: MemoryOpts::default(),
     };
     let result = run(args);
     let _ = std::fs::remove_dir_all(&dir);

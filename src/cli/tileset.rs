@@ -10,6 +10,8 @@ use wangfab::export::Staged;
 use wangfab::matching::error::MAX_K;
 use wangfab::tile::Rule;
 use wangfab::tileset::generate::Generator;
+use wangfab::limits::number;
+use wangfab::tileset::cost::check_build;
 use wangfab::tileset::{TileSet, TileSetParams};
 
 /// The paper's edge widths for densities 0.1, 0.5 and 0.9 (section 4.2).
@@ -25,7 +27,7 @@ pub struct TileSetOpts {
     #[arg(long)]
     pub colors: Option<usize>,
     /// Thinnest black band / smallest hole, in tile sides [default: 0.03].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub min_feature: Option<f64>,
     /// Interior variants per boundary class (same edges, other densities; 1 = the paper's RES)
     /// [default: 1].
@@ -64,7 +66,7 @@ impl TileSetOpts {
         }
         if let Some(m) = self.min_feature {
             if !(m.is_finite() && m > 0.0 && m < 0.2) {
-                anyhow::bail!("--min-feature {m} must be a number in (0, 0.2)");
+                anyhow::bail!("--min-feature {} must be a number in (0, 0.2)", number(m));
             }
             p.min_feature = m;
         }
@@ -95,13 +97,22 @@ impl TileSetOpts {
         }
     }
 
-    /// The set of `params` with the combined tiles of `--sizes`.
+    /// The set of `params` with the combined tiles of `--sizes` (combinations whose build would
+    /// take too long refused before the elementary set is built).
     pub fn build_with(&self, params: TileSetParams) -> anyhow::Result<TileSet> {
+        if !(2..=6).contains(&params.colors) {
+            anyhow::bail!("--colors {} must be 2 to 6", params.colors);
+        }
+        self.sizes()?.iter().try_for_each(|&k| check_build(params.colors, k, self.generator))?;
         self.with_rcs(TileSet::build(params)?)
     }
 
     fn with_rcs(&self, mut set: TileSet) -> anyhow::Result<TileSet> {
-        set.add_rcs(&self.sizes()?, self.generator, self.seed);
+        let sizes = self.sizes()?;
+        for &k in sizes.iter().filter(|&&k| !set.combined.iter().any(|t| t.k == k)) {
+            check_build(set.colors(), k, self.generator)?;
+        }
+        set.add_rcs(&sizes, self.generator, self.seed);
         Ok(set)
     }
 }
@@ -158,9 +169,6 @@ pub fn run(args: TilesetArgs) -> anyhow::Result<ExitCode> {
         print_combined(&set, k);
     }
     println!("built in {:.0} ms", times[0].1.as_secs_f64() * 1e3);
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
-    }
     let mut staged = Staged::new();
     staged.write(&args.out, set.to_json().as_bytes())?;
     staged.commit()?;

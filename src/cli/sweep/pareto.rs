@@ -6,8 +6,6 @@
 
 use std::process::ExitCode;
 
-use anyhow::Context;
-
 use super::SweepArgs;
 use crate::cli::multiscale::Engine;
 use crate::cli::tile::{load_grid, variants_for};
@@ -32,15 +30,14 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
     if types.is_some_and(|t| t.is_empty() || t.contains(&0)) {
         anyhow::bail!("--types {:?} must list budgets of at least 1 type", types.unwrap_or_default());
     }
-    let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows)?;
+    let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows, args.memory.max_memory)?;
     let engine = args.multiscale.engine(None);
     let opts = args.multiscale.options(&args.tileset, 0.0, args.cols, rows)?;
     let p_min = least_pieces(args.cols, rows, &opts.sizes, opts.keep_fine.as_deref());
     if engine == Engine::Rd && pieces[0] < p_min {
         anyhow::bail!("--pieces from {}: the fewest pieces of {} x {rows} cells is {p_min}", pieces[0], args.cols);
     }
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create the output folder", args.out.display()))?;
+    wangfab::export::check_writable(&args.out)?;
     let (scorer, device_line) = select_scorer(args.device)?;
     println!("wangfab: {device_line}");
     let generator = (args.tileset.generator, args.tileset.seed);
