@@ -47,13 +47,16 @@ pub fn column_name(c: usize) -> String {
     String::from_utf8(s).expect("ASCII")
 }
 
-/// Window starts along a side of `n` cells, `per` cells a page, neighbours sharing one.
-fn starts(n: usize, per: usize) -> Vec<usize> {
-    let mut s = vec![0];
-    while s.last().expect("a start") + per < n {
-        s.push(s.last().expect("a start") + per - 1);
+/// Window starts along a side of `n` cells, at most `per` cells a page, neighbours sharing one,
+/// and the cells each window spans: as few windows as fit, all of about the same size (so that no
+/// page holds only a sliver of the wall).
+fn starts(n: usize, per: usize) -> (Vec<usize>, usize) {
+    if n <= per || per < 2 {
+        return (vec![0], n.max(1));
     }
-    s
+    let k = (n - 1).div_ceil(per - 1);
+    let step = (n - 1).div_ceil(k);
+    ((0..k).map(|i| i * step).collect(), step + 1)
 }
 
 /// A page window: columns `c0..c1`, rows `r0..r1`.
@@ -70,9 +73,10 @@ fn windows(plan: &Plan, page: Page) -> Vec<Window> {
     let cols = (((pw - 2.0 * MARGIN - LABEL_BAND) / CELL) as usize).max(2);
     let rows = (((ph - 2.0 * MARGIN - HEADER - LABEL_BAND) / CELL) as usize).max(2);
     let (gc, gr) = (plan.grid.cols, plan.grid.rows);
+    let ((rs, rows), (cs, cols)) = (starts(gr, rows), starts(gc, cols));
     let mut out = Vec::new();
-    for &r0 in &starts(gr, rows) {
-        for &c0 in &starts(gc, cols) {
+    for &r0 in &rs {
+        for &c0 in &cs {
             out.push(Window { c0, c1: (c0 + cols).min(gc), r0, r1: (r0 + rows).min(gr) });
         }
     }
@@ -83,7 +87,7 @@ fn svg_open(s: &mut String, page: Page, title: &str) {
     let (w, h) = page.size();
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}mm" height="{h}mm" viewBox="0 0 {w} {h}" font-family="sans-serif">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" width="{w}mm" height="{h}mm" viewBox="0 0 {w} {h}" font-family="sans-serif">"#
     );
     let _ = writeln!(s, "<title>{}</title>", escape(title));
     let _ = writeln!(s, r#"<text x="{MARGIN}" y="{}" font-size="5">{}</text>"#, MARGIN + 5.0, escape(title));
@@ -231,20 +235,34 @@ fn overview_svg(plan: &Plan, page: Page, wins: &[Window]) -> String {
     let pic_h = PICTURE * gr / gc;
     let _ = writeln!(
         s,
-        r#"<image x="{}" y="{}" width="{}" height="{}" preserveAspectRatio="none" style="image-rendering:pixelated" href="data:image/png;base64,{}"/>"#,
+        r#"<image x="{}" y="{}" width="{}" height="{}" preserveAspectRatio="none" style="image-rendering:pixelated" xlink:href="data:image/png;base64,{}"/>"#,
         num(pw - MARGIN - PICTURE),
         num(MARGIN + HEADER),
         num(PICTURE),
         num(pic_h),
         base64(&target_png(plan))
     );
-    let top = MARGIN + HEADER + pic_h + 5.0;
-    let scale = ((pw - 2.0 * MARGIN) / gc).min((ph - top - MARGIN) / gr);
+    // Column letters above the wall and row numbers left of it, every `every` cells.
+    let top = MARGIN + HEADER + pic_h + 5.0 + LABEL_BAND;
+    let left = MARGIN + LABEL_BAND;
+    let scale = ((pw - left - MARGIN) / gc).min((ph - top - MARGIN) / gr);
+    let every = [1usize, 2, 5, 10, 20, 50, 100, 200, 500].into_iter().find(|&e| e as f64 * scale >= 4.0).unwrap_or(1000);
+    let font = (every as f64 * scale * 0.6).clamp(1.5, 3.0);
+    let _ = writeln!(s, r##"<g font-size="{}" fill="#000" text-anchor="middle">"##, num(font));
+    for c in (0..plan.grid.cols).step_by(every) {
+        let x = left + (c as f64 + 0.5) * scale;
+        let _ = writeln!(s, r#"<text x="{}" y="{}">{}</text>"#, num(x), num(top - 1.5), column_name(c));
+    }
+    for r in (0..plan.grid.rows).step_by(every) {
+        let y = top + (r as f64 + 0.5) * scale + font / 3.0;
+        let _ = writeln!(s, r#"<text x="{}" y="{}">{}</text>"#, num(left - LABEL_BAND / 2.0), num(y), r + 1);
+    }
+    s.push_str("</g>\n");
     let index = plan.type_index();
     let mut outlines = String::new();
     for p in &plan.placements {
         let k = plan.tile_types[index[p.type_id.as_str()]].size as f64;
-        let (x, y) = (MARGIN + p.col as f64 * scale, top + p.row as f64 * scale);
+        let (x, y) = (left + p.col as f64 * scale, top + p.row as f64 * scale);
         let _ = write!(outlines, "M{} {}h{}v{}h{}Z", num(x), num(y), num(k * scale), num(k * scale), num(-k * scale));
     }
     let _ = writeln!(s, r##"<path d="{outlines}" fill="none" stroke="#000" stroke-width="0.1"/>"##);
@@ -254,7 +272,7 @@ fn overview_svg(plan: &Plan, page: Page, wins: &[Window]) -> String {
         let _ = writeln!(
             s,
             r#"<rect x="{}" y="{}" width="{}" height="{}"/>"#,
-            num(MARGIN + w.c0 as f64 * scale),
+            num(left + w.c0 as f64 * scale),
             num(top + w.r0 as f64 * scale),
             num((w.c1 - w.c0) as f64 * scale),
             num((w.r1 - w.r0) as f64 * scale)
@@ -267,7 +285,7 @@ fn overview_svg(plan: &Plan, page: Page, wins: &[Window]) -> String {
         let _ = writeln!(
             s,
             r#"<text x="{}" y="{}">{}</text>"#,
-            num(MARGIN + (w.c0 + w.c1) as f64 / 2.0 * scale),
+            num(left + (w.c0 + w.c1) as f64 / 2.0 * scale),
             num(top + (w.r0 + w.r1) as f64 / 2.0 * scale + 1.5),
             n + 1
         );
@@ -296,9 +314,11 @@ mod tests {
         assert_eq!(column_name(25), "Z");
         assert_eq!(column_name(26), "AA");
         assert_eq!(column_name(27 * 26), "AAA");
-        // Pages share one column: 0..10, 9..19, 18..25.
-        assert_eq!(starts(25, 10), vec![0, 9, 18]);
-        assert_eq!(starts(10, 10), vec![0]);
+        // Pages share one column: 0..9, 8..17, 16..25 (three of nine, not 10, 10 and a sliver).
+        assert_eq!(starts(25, 10), (vec![0, 8, 16], 9));
+        assert_eq!(starts(10, 10), (vec![0], 10));
+        // 67 rows, 30 a page: 23, 23 and 23, not 30, 30 and 9.
+        assert_eq!(starts(67, 30), (vec![0, 22, 44], 23));
         assert_eq!(base64(b"Man"), "TWFu");
         assert_eq!(base64(b"Ma"), "TWE=");
         assert_eq!(base64(b"M"), "TQ==");
