@@ -7,7 +7,7 @@ mod export_support;
 
 use export_support::PLAN;
 use glam::DVec2;
-use wangfab::export::fab::{ExportOptions, PieceOutline, joint_curve, piece_outline, piece_outlines};
+use wangfab::export::fab::{ExportOptions, PieceOutline, piece_outline, piece_outlines, plan_outline_params};
 use wangfab::plan::Edges;
 use wangfab::tile::{Shape, TileGeometry};
 
@@ -78,9 +78,11 @@ fn every_colour_mates_in_every_rotation() {
     let (t, c) = (opts.tile_mm, opts.clearance_mm);
     let widths = &PLAN.edge_widths;
     let k = widths.len();
+    // The joints the export chooses for the plan's colours (some thin ones may be butt edges).
+    let params = plan_outline_params(&PLAN, &opts).unwrap();
     for colour in 0..k {
         let w = widths[colour] * t;
-        let reach = joint_curve(w, opts.joint_mm).0.iter().map(|p| p.y).fold(0.0, f64::max);
+        let reach = params.joint(w).reach();
         for ra in 0..4u8 {
             for rb in 0..4u8 {
                 // a left of b (the shared edge is a's east and b's west), then a above b.
@@ -96,8 +98,8 @@ fn every_colour_mates_in_every_rotation() {
                     };
                     let ga = TileGeometry::new(widths_for(side_a, ra), Shape::cross(2.5));
                     let gb = TileGeometry::new(widths_for(side_b, rb), Shape::cross(3.5));
-                    let a = piece_outline(&[ga], 1, &opts.outline_params()).rotated(ra);
-                    let b = shifted(&piece_outline(&[gb], 1, &opts.outline_params()).rotated(rb), by);
+                    let a = piece_outline(&[ga], 1, &params).rotated(ra);
+                    let b = shifted(&piece_outline(&[gb], 1, &params).rotated(rb), by);
                     let (mid, dir) = if side_a == 1 {
                         (DVec2::new(t, t / 2.0), DVec2::Y)
                     } else {
@@ -116,6 +118,7 @@ fn neighbouring_pieces_of_a_plan_mate_along_every_shared_edge() {
     let opts = ExportOptions::default();
     let (t, c) = (opts.tile_mm, opts.clearance_mm);
     let outlines = piece_outlines(&PLAN, &opts).unwrap();
+    let params = plan_outline_params(&PLAN, &opts).unwrap();
     let index = PLAN.type_index();
     let (cols, rows) = (PLAN.grid.cols, PLAN.grid.rows);
     // Which placement covers each cell, and each placement's outline on the wall.
@@ -150,7 +153,7 @@ fn neighbouring_pieces_of_a_plan_mate_along_every_shared_edge() {
                 let e: Edges = PLAN.tile_types[ty_a].edges.rotated(rot_a);
                 let colour = if dc == 1 { e.east[r - pa.row] } else { e.south[col - pa.col] };
                 let w = PLAN.edge_widths[colour as usize] * t;
-                let reach = joint_curve(w, opts.joint_mm).0.iter().map(|p| p.y).fold(0.0, f64::max);
+                let reach = params.joint(w).reach();
                 let (mid, dir) = if dc == 1 {
                     (DVec2::new((col + 1) as f64 * t, (r as f64 + 0.5) * t), DVec2::Y)
                 } else {

@@ -7,34 +7,103 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use wangfab::export::fab::{ExportOptions, Page, export};
+use wangfab::export::fab::{ExportOptions, FabProfile, Page, export};
 use wangfab::plan::{Plan, validate};
 
 const D: ExportOptions = ExportOptions::DEFAULT;
 /// Violations printed; the rest are in check.csv.
 const SHOWN: usize = 20;
 
-/// The sizes of an export (shared by `export` and `tile --export`).
+/// The fabrication profile and its sizes (shared by `tileset`, `tile` and `export`): with
+/// `--profile`, the named profile with the sizes given here overriding its own, which the tile set
+/// is built for; without, the sizes of the export only (the default tile set is the paper's).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct ProfileOpts {
+    /// Fabrication profile the tile set is built for and the export checked against:
+    /// laser-3mm (3 mm sheet on a laser) or print-pla (FDM printing). `export` takes the plan's
+    /// own profile when this is not given.
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(FabProfile::NAMES))]
+    pub profile: Option<String>,
+    /// Side of one elementary cell, mm [default: 30].
+    #[arg(long)]
+    pub tile_mm: Option<f64>,
+    /// Width of the laser's cut, mm: cut paths run half of it outside the parts [default: 0.1].
+    #[arg(long)]
+    pub kerf_mm: Option<f64>,
+    /// Joint size, mm: a tab's head diameter (hooks on thin edges reach 0.8 of it) [default: 2.5].
+    #[arg(long)]
+    pub joint_mm: Option<f64>,
+    /// Play between neighbouring pieces, mm [default: 0.05].
+    #[arg(long)]
+    pub clearance_mm: Option<f64>,
+    /// Narrowest black part the process makes, mm [default: 0.1].
+    #[arg(long)]
+    pub min_feature_mm: Option<f64>,
+    /// Plate thickness of the STL pieces, mm [default: 3].
+    #[arg(long)]
+    pub thickness_mm: Option<f64>,
+}
+
+impl ProfileOpts {
+    /// `p` with the sizes given here.
+    fn apply(&self, mut p: FabProfile) -> FabProfile {
+        let set = |v: &mut f64, o: Option<f64>| {
+            if let Some(o) = o {
+                *v = o;
+            }
+        };
+        set(&mut p.tile_mm, self.tile_mm);
+        set(&mut p.kerf_mm, self.kerf_mm);
+        set(&mut p.joint_mm, self.joint_mm);
+        set(&mut p.clearance_mm, self.clearance_mm);
+        set(&mut p.min_feature_mm, self.min_feature_mm);
+        set(&mut p.thickness_mm, self.thickness_mm);
+        p
+    }
+
+    /// The profile asked for (`--profile` and the sizes given), checked.
+    pub fn profile(&self) -> anyhow::Result<Option<FabProfile>> {
+        let Some(name) = &self.profile else { return Ok(None) };
+        let p = FabProfile::named(name).ok_or_else(|| anyhow::anyhow!("no profile {name:?}"))?;
+        let p = self.apply(p);
+        p.validate().map_err(|e| anyhow::anyhow!(e))?;
+        Ok(Some(p))
+    }
+
+    /// The sizes of an export: the profile asked for, else the plan's (`recorded`), each with the
+    /// sizes given here; without either, the defaults with the sizes given here.
+    pub fn export_options(&self, recorded: Option<&FabProfile>, rest: &ExportOpts) -> anyhow::Result<ExportOptions> {
+        let profile = match self.profile()? {
+            Some(p) => Some(p),
+            None => recorded.map(|p| self.apply(p.clone())),
+        };
+        let mut o = match &profile {
+            Some(p) => ExportOptions::from_profile(p),
+            None => {
+                let d = FabProfile {
+                    name: String::new(),
+                    tile_mm: D.tile_mm,
+                    kerf_mm: D.kerf_mm,
+                    min_feature_mm: D.min_feature_mm,
+                    clearance_mm: D.clearance_mm,
+                    joint_mm: D.joint_mm,
+                    thickness_mm: D.thickness_mm,
+                };
+                ExportOptions { profile: None, ..ExportOptions::from_profile(&self.apply(d)) }
+            }
+        };
+        o.stl = rest.stl;
+        o.sheet_mm = rest.sheet_mm.0;
+        o.spacing_mm = rest.spacing_mm;
+        o.page = rest.page;
+        o.validate()?;
+        Ok(o)
+    }
+}
+
+/// The rest of an export's options (shared by `export` and `tile --export`).
 #[derive(clap::Args, Clone, Debug)]
 pub struct ExportOpts {
-    /// Side of one elementary cell, mm.
-    #[arg(long, default_value_t = D.tile_mm)]
-    pub tile_mm: f64,
-    /// Width of the laser's cut, mm: cut paths run half of it outside the parts.
-    #[arg(long, default_value_t = D.kerf_mm)]
-    pub kerf_mm: f64,
-    /// Joint size, mm: a tab's head diameter (hooks on thin edges reach 0.8 of it).
-    #[arg(long, default_value_t = D.joint_mm)]
-    pub joint_mm: f64,
-    /// Play between mating joints, mm.
-    #[arg(long, default_value_t = D.clearance_mm)]
-    pub clearance_mm: f64,
-    /// Narrowest black part the process makes, mm.
-    #[arg(long, default_value_t = D.min_feature_mm)]
-    pub min_feature_mm: f64,
-    /// Plate thickness of the STL pieces, mm.
-    #[arg(long, default_value_t = D.thickness_mm)]
-    pub thickness_mm: f64,
     /// Also write an STL per tile type (3D printing).
     #[arg(long)]
     pub stl: bool,
@@ -64,39 +133,7 @@ fn parse_sheet(s: &str) -> Result<Sheet, String> {
 
 impl Default for ExportOpts {
     fn default() -> Self {
-        ExportOpts {
-            tile_mm: D.tile_mm,
-            kerf_mm: D.kerf_mm,
-            joint_mm: D.joint_mm,
-            clearance_mm: D.clearance_mm,
-            min_feature_mm: D.min_feature_mm,
-            thickness_mm: D.thickness_mm,
-            stl: D.stl,
-            sheet_mm: Sheet(D.sheet_mm),
-            spacing_mm: D.spacing_mm,
-            page: D.page,
-            strict: false,
-        }
-    }
-}
-
-impl ExportOpts {
-    /// The options, checked on their own (before any plan is read or tiled).
-    pub fn options(&self) -> anyhow::Result<ExportOptions> {
-        let o = ExportOptions {
-            tile_mm: self.tile_mm,
-            kerf_mm: self.kerf_mm,
-            joint_mm: self.joint_mm,
-            clearance_mm: self.clearance_mm,
-            min_feature_mm: self.min_feature_mm,
-            thickness_mm: self.thickness_mm,
-            stl: self.stl,
-            sheet_mm: self.sheet_mm.0,
-            spacing_mm: self.spacing_mm,
-            page: self.page,
-        };
-        o.validate()?;
-        Ok(o)
+        ExportOpts { stl: D.stl, sheet_mm: Sheet(D.sheet_mm), spacing_mm: D.spacing_mm, page: D.page, strict: false }
     }
 }
 
@@ -108,11 +145,13 @@ pub struct ExportArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     #[command(flatten)]
+    pub fab: ProfileOpts,
+    #[command(flatten)]
     pub opts: ExportOpts,
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
-    args.opts.options()?;
+    args.fab.export_options(None, &args.opts)?;
     let path = &args.plan;
     let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
     let plan: Plan = serde_json::from_str(&text).with_context(|| format!("{}: not a plan", path.display()))?;
@@ -121,13 +160,14 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         Some(p) if !p.as_os_str().is_empty() => p.join("export"),
         _ => PathBuf::from("export"),
     });
-    write(&plan, &out, &args.opts)
+    write(&plan, &out, &args.opts, &args.fab)
 }
 
-/// Exports `plan` into `out` and prints what was written; exit code 1 under `--strict` when the
-/// check found problems.
-pub fn write(plan: &Plan, out: &Path, opts: &ExportOpts) -> anyhow::Result<ExitCode> {
-    let options = opts.options()?;
+/// Exports `plan` into `out` with the sizes of `fab` (see [`ProfileOpts::export_options`]) and
+/// prints what was written; exit code 1 under `--strict` when the check found problems. A plan
+/// exported under a profile that cannot be cut with it is refused (an error, exit code 2).
+pub fn write(plan: &Plan, out: &Path, opts: &ExportOpts, fab: &ProfileOpts) -> anyhow::Result<ExitCode> {
+    let options = fab.export_options(plan.fab.as_ref(), opts)?;
     let start = Instant::now();
     let report = export(plan, out, &options)?;
     let pieces: usize = report.types.iter().map(|t| t.count).sum();

@@ -98,7 +98,7 @@ enum Source {
 pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     check_px(args.px)?;
     if args.export {
-        args.fab.options()?;
+        args.tileset.fab.export_options(None, &args.fab)?;
     }
     let mut times = Vec::new();
     let (field, rows) = stage(&mut times, "load", || load_grid(&args.image, args.values, args.cols, args.rows))?;
@@ -176,7 +176,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     }
     print_summary(&plan, &times, &written);
     if args.export {
-        return write_export(&plan, &args.out.join("export"), &args.fab);
+        return write_export(&plan, &args.out.join("export"), &args.fab, &args.tileset.fab);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
+use super::export::ProfileOpts;
 use super::stages::stage;
 use wangfab::export::Staged;
 use wangfab::matching::error::MAX_K;
@@ -40,6 +41,8 @@ pub struct TileSetOpts {
     /// Seed of the randomised stages (the paper's generator, dynamic generation's clustering).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    #[command(flatten)]
+    pub fab: ProfileOpts,
 }
 
 impl Default for TileSetOpts {
@@ -52,6 +55,7 @@ impl Default for TileSetOpts {
             sizes: vec![1, 2, 4],
             generator: Generator::Exact,
             seed: 0,
+            fab: ProfileOpts::default(),
         }
     }
 }
@@ -71,6 +75,7 @@ impl TileSetOpts {
         if let Some(v) = self.variants {
             p.variants = v;
         }
+        p.fab = self.fab.profile()?;
         Ok(p)
     }
 

@@ -35,6 +35,10 @@ pub struct Plan {
     pub tile_types: Vec<TileType>,
     pub placements: Vec<Placement>,
     pub stats: Stats,
+    /// The fabrication profile the plan's tile set was built for, if any (`wangfab export` checks
+    /// the plan against the profile it exports with).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fab: Option<crate::export::fab::FabProfile>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

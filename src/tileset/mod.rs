@@ -15,10 +15,11 @@ pub use classes::{BoundaryClasses, class_count, rotate, rotate_cw};
 pub use combined::{
     CombinedTile, Origin, PatchSet, REPLICATION, build_rcs, match_patches, replicated_slots, representative_patches,
 };
-pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape};
+pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape, closest_shape_within};
 pub use widths::{reference_density, width_for_density};
 
 use crate::Error;
+use crate::export::fab::FabProfile;
 use crate::tile::TileGeometry;
 
 /// Parameters of a tile set (sections 4.1 and 4.2).
@@ -35,6 +36,19 @@ pub struct TileSetParams {
     /// Interior variants per boundary class (1 = the paper's RES; see [`variants`]).
     #[serde(default = "one")]
     pub variants: usize,
+    /// The fabrication profile the set is built for (`None`: the paper's set, as before). With
+    /// one, [`TileSet::build`] raises the thinnest edge to one that carries a joint (narrowing the
+    /// density range from below), the thinnest band to the profile's minimum feature with its
+    /// clearance and kerf, and keeps holes a joint slot and a band away from the edges.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fab: Option<FabProfile>,
+}
+
+impl TileSetParams {
+    /// How far (tile sides) holes keep from the tile's edges: 0 without a profile.
+    pub fn hole_margin(&self) -> f64 {
+        self.fab.as_ref().map_or(0.0, FabProfile::hole_margin)
+    }
 }
 
 fn one() -> usize {
@@ -46,7 +60,14 @@ pub const MAX_VARIANTS: usize = 8;
 
 impl Default for TileSetParams {
     fn default() -> Self {
-        TileSetParams { colors: 3, density_range: (0.1, 0.9), min_feature: 0.03, default_exponent: 6.0, variants: 1 }
+        TileSetParams {
+            colors: 3,
+            density_range: (0.1, 0.9),
+            min_feature: 0.03,
+            default_exponent: 6.0,
+            variants: 1,
+            fab: None,
+        }
     }
 }
 
@@ -97,7 +118,22 @@ const FORMAT: &str = "wangfab-tileset/1";
 
 impl TileSet {
     /// Builds the palette by bisection and the RES by Hungarian matching.
-    pub fn build(params: TileSetParams) -> Result<TileSet, Error> {
+    pub fn build(mut params: TileSetParams) -> Result<TileSet, Error> {
+        if let Some(fab) = params.fab.clone() {
+            fab.validate().map_err(Error::Param)?;
+            let lim = fab.limits();
+            params.min_feature = params.min_feature.max(lim.min_feature);
+            // The thinnest colour is the thinnest edge that carries a joint.
+            let lo = reference_density(lim.min_width, params.default_exponent) + 1e-6;
+            if lo >= params.density_range.1 {
+                return Err(Error::Param(format!(
+                    "profile {}: its thinnest jointed edge ({:.2} mm) leaves no density range",
+                    fab.describe(),
+                    lim.min_width * fab.tile_mm
+                )));
+            }
+            params.density_range.0 = params.density_range.0.max(lo);
+        }
         let (lo, hi) = params.density_range;
         if !(params.colors >= 2 && params.colors <= 6) {
             return Err(Error::Param(format!("colors must be 2 to 6, not {}", params.colors)));

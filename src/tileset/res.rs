@@ -39,6 +39,12 @@ fn solve_decreasing(lo: f64, hi: f64, target: f64, density: impl Fn(f64) -> f64)
 /// The geometry of a class (edge widths) whose density is closest to `target`: a cross when one
 /// reaches it, else the best ring (section 4.1's connection rules, inner parameters by bisection).
 pub fn closest_shape(widths: [f64; 4], target: f64, min_feature: f64) -> (Shape, f64) {
+    closest_shape_within(widths, target, min_feature, 0.0)
+}
+
+/// [`closest_shape`] with holes that keep `hole_margin` (tile sides) from the tile's edges, so
+/// that the joint slots of a fabrication profile stay clear of them.
+pub fn closest_shape_within(widths: [f64; 4], target: f64, min_feature: f64, hole_margin: f64) -> (Shape, f64) {
     let cross = |ln_p: f64| TileGeometry::new(widths, Shape::cross(ln_p.exp())).density();
     let (ln_p, d) = solve_decreasing(EXPONENT_MIN.ln(), EXPONENT_MAX.ln(), target, cross);
     let mut best = (Shape::cross(ln_p.exp()), d);
@@ -47,7 +53,7 @@ pub fn closest_shape(widths: [f64; 4], target: f64, min_feature: f64) -> (Shape,
     }
     for &p in &RING_EXPONENTS {
         let r_min = min_feature / 2.0;
-        let r_max = TileGeometry::max_hole_radius(widths, p, min_feature);
+        let r_max = TileGeometry::max_hole_radius(widths, p, min_feature).min(0.5 - hole_margin);
         if r_max < r_min {
             continue;
         }
@@ -70,7 +76,12 @@ pub fn build_res(params: &TileSetParams, classes: &BoundaryClasses, edge_widths:
     // Per (class, target): the closest geometry and its density error (the paper's weight).
     let candidates: Vec<Vec<(Shape, f64)>> = (0..n)
         .into_par_iter()
-        .map(|class| targets.iter().map(|&t| closest_shape(widths_of(class), t, params.min_feature)).collect())
+        .map(|class| {
+            targets
+                .iter()
+                .map(|&t| closest_shape_within(widths_of(class), t, params.min_feature, params.hole_margin()))
+                .collect()
+        })
         .collect();
     let costs: Vec<Vec<f64>> = (0..n)
         .map(|class| {

@@ -14,7 +14,7 @@
 //!    the RES tile's, minimise sum_i min_v |t_i - d_v| within the range the class's geometry
 //!    reaches are an optimal 1-D medians clustering, solved exactly by dynamic programming over
 //!    the sorted targets;
-//! 3. realise each density with the closest fabricable interior ([`closest_shape`]).
+//! 3. realise each density with the closest fabricable interior ([`closest_shape`](super::closest_shape)).
 //!
 //! Step 2 is optimal for the tiling of step 1 and step 1 never increases the error from its warm
 //! start, so up to the realisation error the objective only falls; the best round is kept. The
@@ -24,7 +24,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::{BoundaryClasses, ElementaryTile, TileSet, TileSetParams, closest_shape};
+use super::res::closest_shape_within;
+use super::{BoundaryClasses, ElementaryTile, TileSet, TileSetParams};
 use crate::density::DensityMap;
 use crate::tile::TileGeometry;
 use crate::tiling::{DensityCost, OptimizeOptions, optimize_edges, scanline_edges};
@@ -49,8 +50,9 @@ pub fn build_variants(
     let widths_of = |class: usize| classes.rep(class).map(|c| edge_widths[c as usize]);
     let range: Vec<(f64, f64)> = (0..n)
         .map(|c| {
-            let lo = closest_shape(widths_of(c), 0.0, params.min_feature).1;
-            let hi = closest_shape(widths_of(c), 1.0, params.min_feature).1;
+            let m = params.hole_margin();
+            let lo = closest_shape_within(widths_of(c), 0.0, params.min_feature, m).1;
+            let hi = closest_shape_within(widths_of(c), 1.0, params.min_feature, m).1;
             (lo, hi)
         })
         .collect();
@@ -66,7 +68,8 @@ pub fn build_variants(
             .into_par_iter()
             .map(|(var, class)| {
                 let target = targets[class][var - 1];
-                let (shape, density) = closest_shape(widths_of(class), target, params.min_feature);
+                let (shape, density) =
+                    closest_shape_within(widths_of(class), target, params.min_feature, params.hole_margin());
                 ElementaryTile {
                     id: format!("res-{class:02}-{var}"),
                     class,

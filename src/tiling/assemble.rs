@@ -125,6 +125,8 @@ pub fn finish_plan(
             perceived_error: None,
             sigma,
         },
+        // Issue 13 (fabrication profiles): the plan records its tile set's profile.
+        fab: set.params.fab.clone(),
     };
     plan.stats = plan::compute_stats(&plan);
     plan

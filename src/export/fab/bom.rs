@@ -6,7 +6,9 @@ use std::fmt::Write;
 
 use super::TypeReport;
 
-pub const HEADER: &str = "type,size,density,count,width_mm,height_mm,part_area_mm2,sheet_area_mm2";
+/// `label`: where the engraved id is, `part` (on the piece) or `beside` (on the scrap next to it:
+/// no room on the part even at the smallest height), and `label_mm` its height.
+pub const HEADER: &str = "type,size,density,count,width_mm,height_mm,part_area_mm2,sheet_area_mm2,label,label_mm";
 
 /// Sheet area of `count` pieces of footprint `w x h` mm at `spacing` mm apart.
 pub fn sheet_area(w: f64, h: f64, count: usize, spacing: f64) -> f64 {
@@ -19,7 +21,7 @@ pub fn bom_csv(types: &[TypeReport], spacing: f64) -> String {
         let (w, h) = (t.footprint.1.x - t.footprint.0.x, t.footprint.1.y - t.footprint.0.y);
         let _ = writeln!(
             s,
-            "{},{},{:.4},{},{:.2},{:.2},{:.2},{:.2}",
+            "{},{},{:.4},{},{:.2},{:.2},{:.2},{:.2},{},{:.2}",
             t.id,
             t.size,
             t.density,
@@ -27,7 +29,9 @@ pub fn bom_csv(types: &[TypeReport], spacing: f64) -> String {
             w,
             h,
             t.area_mm2,
-            sheet_area(w, h, t.count, spacing)
+            sheet_area(w, h, t.count, spacing),
+            if t.label.on_part { "part" } else { "beside" },
+            t.label.height
         );
     }
     s

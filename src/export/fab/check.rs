@@ -10,7 +10,7 @@
 
 use glam::DVec2;
 
-use super::outline::{PieceOutline, point_segment};
+use super::outline::{Contour, PieceOutline, point_segment};
 
 /// Bucket side of the spatial grid (mm), at least.
 const MIN_BUCKET: f64 = 0.5;
@@ -24,6 +24,10 @@ pub enum Problem {
     NarrowWhite,
     /// Two boundaries cross: the outline is not one part.
     Crossing,
+    /// The piece, or its cut path after the kerf offset, is more than one region: it falls apart.
+    Fragment,
+    /// Two neighbouring pieces of the plan come closer than the clearance (or overlap).
+    NeighbourGap,
 }
 
 impl Problem {
@@ -32,6 +36,8 @@ impl Problem {
             Problem::ThinBlack => "thin-black",
             Problem::NarrowWhite => "narrow-white",
             Problem::Crossing => "crossing",
+            Problem::Fragment => "fragment",
+            Problem::NeighbourGap => "neighbour-gap",
         }
     }
 }
@@ -120,6 +126,27 @@ impl Grid {
 /// black narrower than `min_feature`, white narrower than `kerf`, crossing boundaries. Nearby
 /// findings of one kind are reported once, at the narrowest place.
 pub fn check(piece: &PieceOutline, min_feature: f64, kerf: f64) -> Vec<Violation> {
+    check_in(piece, min_feature, kerf, None)
+}
+
+/// The problems of a cut path (the part offset by half the kerf): crossings and more than one
+/// region.
+pub fn check_cut(cut: &PieceOutline) -> Vec<Violation> {
+    let mut found: Vec<Violation> =
+        cut.crossings.iter().map(|&at| Violation { problem: Problem::Crossing, at, width: 0.0 }).collect();
+    if cut.regions != 1 {
+        found.push(Violation { problem: Problem::Fragment, at: fragment_at(cut), width: cut.regions as f64 });
+    }
+    found
+}
+
+/// Where to point at a piece of several regions: the first point of its second outer boundary.
+fn fragment_at(piece: &PieceOutline) -> DVec2 {
+    piece.contours.get(1).or(piece.contours.first()).and_then(|c| c.pts.first().copied()).unwrap_or(DVec2::ZERO)
+}
+
+/// [`check`] restricted to the boundary pieces that meet `window` (min, max), when given.
+pub fn check_in(piece: &PieceOutline, min_feature: f64, kerf: f64, window: Option<(DVec2, DVec2)>) -> Vec<Violation> {
     let reach = min_feature.max(kerf);
     let mut segs = Vec::new();
     let mut perimeter = Vec::new();
@@ -139,6 +166,11 @@ pub fn check(piece: &PieceOutline, min_feature: f64, kerf: f64) -> Vec<Violation
     let mut seen = vec![usize::MAX; segs.len()];
     let mut stamp = 0;
     for s in &segs {
+        if let Some((lo, hi)) = window
+            && (s.a.max(s.b).cmplt(lo).any() || s.a.min(s.b).cmpgt(hi).any())
+        {
+            continue;
+        }
         let len = s.a.distance(s.b);
         let samples = ((2.0 * len / reach).ceil() as usize).max(1);
         for k in 0..samples {
@@ -181,27 +213,58 @@ pub fn check(piece: &PieceOutline, min_feature: f64, kerf: f64) -> Vec<Violation
             });
         }
     }
-    // Crossings: pairs of segments that are not neighbours along their contour.
+    for &at in &piece.crossings {
+        found.push(Violation { problem: Problem::Crossing, at, width: 0.0 });
+    }
+    found.extend(crossings(&piece.contours).into_iter().map(|at| Violation {
+        problem: Problem::Crossing,
+        at,
+        width: 0.0,
+    }));
+    if piece.regions != 1 {
+        found.push(Violation { problem: Problem::Fragment, at: fragment_at(piece), width: piece.regions as f64 });
+    }
+    merge(found, 2.0 * reach)
+}
+
+/// Every point where two boundary pieces of `contours` cross that are not neighbours along their
+/// contour (a loop, or two boundaries through each other).
+pub fn crossings(contours: &[Contour]) -> Vec<DVec2> {
+    let mut segs = Vec::new();
+    for (ci, c) in contours.iter().enumerate() {
+        let n = c.pts.len();
+        for i in 0..n {
+            segs.push(Seg { a: c.pts[i], b: c.pts[(i + 1) % n], contour: ci, index: i, arc: 0.0 });
+        }
+    }
+    if segs.is_empty() {
+        return Vec::new();
+    }
+    let (lo, hi) = segs.iter().fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(l, h), s| {
+        (l.min(s.a.min(s.b)), h.max(s.a.max(s.b)))
+    });
+    let grid = Grid::new(&segs, lo, hi, ((hi - lo).max_element() / 64.0).max(MIN_BUCKET));
+    let mut seen = vec![usize::MAX; segs.len()];
+    let mut found = Vec::new();
     for (i, s) in segs.iter().enumerate() {
-        stamp += 1;
         grid.for_cells(s.a.min(s.b), s.a.max(s.b), |c| {
             for &q in grid.items_in(c) {
                 let q = q as usize;
-                if q <= i || seen[q] == stamp {
+                if q <= i || seen[q] == i {
                     continue;
                 }
-                seen[q] = stamp;
+                seen[q] = i;
                 let t = &segs[q];
-                let n = piece.contours[s.contour].pts.len();
+                let n = contours[s.contour].pts.len();
                 let neighbours = t.contour == s.contour
                     && ((t.index + 1) % n == s.index || (s.index + 1) % n == t.index || t.index == s.index);
                 if !neighbours && let Some(x) = crossing(s.a, s.b, t.a, t.b) {
-                    found.push(Violation { problem: Problem::Crossing, at: x, width: 0.0 });
+                    found.push(x);
                 }
             }
         });
     }
-    merge(found, 2.0 * reach)
+    found
 }
 
 /// The point where segments `a b` and `c d` properly cross.
@@ -236,7 +299,7 @@ mod tests {
     use crate::tile::{Shape, TileGeometry};
 
     fn piece(widths: [f64; 4], shape: Shape, joint_mm: f64) -> PieceOutline {
-        let p = OutlineParams { tile_mm: 30.0, joint_mm, clearance_mm: 0.05 };
+        let p = OutlineParams { tile_mm: 30.0, joint_mm, clearance_mm: 0.05, joints: Vec::new() };
         piece_outline(&[TileGeometry::new(widths, shape)], 1, &p)
     }
 

@@ -96,7 +96,8 @@ struct Content {
     blocks: Vec<(String, Vec<Vec<DVec2>>)>,
     inserts: Vec<(String, DVec2)>,
     polylines: Vec<Vec<DVec2>>,
-    texts: Vec<(String, DVec2, f64)>,
+    /// Text, centre, height, turned a quarter counter-clockwise.
+    texts: Vec<(String, DVec2, f64, bool)>,
     /// Extents of everything in model space.
     lo: DVec2,
     hi: DVec2,
@@ -272,9 +273,13 @@ fn write(c: &Content) -> Vec<u8> {
         for pts in &c.polylines {
             lwpolyline(w, pts, h::MODEL_SPACE);
         }
-        for (value, at, height) in &c.texts {
+        for (value, at, height, vertical) in &c.texts {
             entity(w, "TEXT", h::MODEL_SPACE, ENGRAVE_LAYER);
-            w.pair(100, "AcDbText").point(10, *at).num(40, *height).pair(1, value).pair(72, 1).point(11, *at);
+            w.pair(100, "AcDbText").point(10, *at).num(40, *height).pair(1, value);
+            if *vertical {
+                w.num(50, 90.0);
+            }
+            w.pair(72, 1).point(11, *at);
             w.pair(100, "AcDbText").pair(73, 2);
         }
         w.pair(0, "ENDSEC");
@@ -297,8 +302,9 @@ fn polylines(o: &PieceOutline, at: DVec2) -> Vec<Vec<DVec2>> {
 }
 
 /// The box a label of `chars` characters takes about its centre (0.6 of the height per character).
-fn text_half(chars: usize, height: f64) -> DVec2 {
-    DVec2::new(0.3 * height * chars as f64, 0.5 * height)
+fn text_half(chars: usize, l: &Label) -> DVec2 {
+    let h = DVec2::new(0.3 * l.height * chars as f64, 0.5 * l.height);
+    if l.vertical { DVec2::new(h.y, h.x) } else { h }
 }
 
 fn extend(c: &mut Content, lo: DVec2, hi: DVec2) {
@@ -325,9 +331,9 @@ pub fn type_dxf(id: &str, cut: &PieceOutline, label: &Label) -> Vec<u8> {
         extend(&mut c, *p, *p);
     }
     let at = DVec2::new(label.at.x, -label.at.y);
-    let half = text_half(id.chars().count(), label.height);
+    let half = text_half(id.chars().count(), label);
     extend(&mut c, at - half, at + half);
-    c.texts.push((id.to_string(), at, label.height));
+    c.texts.push((id.to_string(), at, label.height, label.vertical));
     write(&finish(c))
 }
 
@@ -361,9 +367,9 @@ pub fn sheet_dxf(types: &[(&str, &PieceOutline, Label)], pieces: &[Placed], heig
     for p in pieces {
         let (id, _, label) = &types[p.ty];
         let at = DVec2::new(p.at.x + label.at.x, height - p.at.y - label.at.y);
-        let half = text_half(id.chars().count(), label.height);
+        let half = text_half(id.chars().count(), label);
         extend(&mut c, at - half, at + half);
-        c.texts.push((id.to_string(), at, label.height));
+        c.texts.push((id.to_string(), at, label.height, label.vertical));
     }
     write(&finish(c))
 }

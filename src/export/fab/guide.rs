@@ -246,7 +246,8 @@ fn overview_svg(plan: &Plan, page: Page, wins: &[Window]) -> String {
     let top = MARGIN + HEADER + pic_h + 5.0 + LABEL_BAND;
     let left = MARGIN + LABEL_BAND;
     let scale = ((pw - left - MARGIN) / gc).min((ph - top - MARGIN) / gr);
-    let every = [1usize, 2, 5, 10, 20, 50, 100, 200, 500].into_iter().find(|&e| e as f64 * scale >= 4.0).unwrap_or(1000);
+    let every =
+        [1usize, 2, 5, 10, 20, 50, 100, 200, 500].into_iter().find(|&e| e as f64 * scale >= 4.0).unwrap_or(1000);
     let font = (every as f64 * scale * 0.6).clamp(1.5, 3.0);
     let _ = writeln!(s, r##"<g font-size="{}" fill="#000" text-anchor="middle">"##, num(font));
     for c in (0..plan.grid.cols).step_by(every) {

@@ -17,8 +17,10 @@ mod check;
 mod dxf;
 mod guide;
 mod joint;
-mod kerf;
+mod neighbours;
 mod outline;
+mod poly;
+mod profile;
 mod sheets;
 mod stl;
 mod svg;
@@ -31,11 +33,17 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 pub use bom::{HEADER as BOM_HEADER, sheet_area};
-pub use check::{Problem, Violation, check};
+pub use check::{Problem, Violation, check, check_cut, crossings};
 pub use dxf::{CUT_LAYER, ENGRAVE_LAYER, block_name};
 pub use guide::{Page, column_name};
-pub use joint::{HOOK_REACH, JointKind, TAB_REACH, TAB_ROOM, curve as joint_curve, kind as joint_kind};
-pub use outline::{Contour, OutlineParams, PieceOutline, piece_outline, point_segment, signed_area};
+pub use joint::{
+    HOOK_REACH, Joint, JointKind, TAB_REACH, TAB_ROOM, candidates as joint_candidates, choose as choose_joints,
+    curve as joint_curve, kind as joint_kind,
+};
+pub use outline::{
+    Contour, OutlineParams, PieceOutline, piece_outline, piece_outline_with, point_segment, signed_area,
+};
+pub use profile::{FabLimits, FabProfile};
 pub use sheets::{SheetPiece, def_id, pack};
 pub use svg::{CUT_COLOUR, ENGRAVE_COLOUR, Label, path_data};
 
@@ -66,6 +74,9 @@ pub struct ExportOptions {
     pub spacing_mm: f64,
     /// Paper of the assembly guide.
     pub page: Page,
+    /// The fabrication profile the sizes come from, when one is in effect: then a plan whose
+    /// pieces cannot be cut with them is refused (nothing is written) instead of reported.
+    pub profile: Option<String>,
 }
 
 impl Default for ExportOptions {
@@ -87,7 +98,22 @@ impl ExportOptions {
         sheet_mm: [600.0, 400.0],
         spacing_mm: 2.0,
         page: Page::A4,
+        profile: None,
     };
+
+    /// The sizes of a fabrication profile, the rest as [`ExportOptions::DEFAULT`].
+    pub fn from_profile(p: &FabProfile) -> ExportOptions {
+        ExportOptions {
+            tile_mm: p.tile_mm,
+            kerf_mm: p.kerf_mm,
+            joint_mm: p.joint_mm,
+            clearance_mm: p.clearance_mm,
+            min_feature_mm: p.min_feature_mm,
+            thickness_mm: p.thickness_mm,
+            profile: Some(p.name.clone()),
+            ..ExportOptions::DEFAULT
+        }
+    }
 
     /// Checks the sizes on their own (before any plan is read or any work done).
     pub fn validate(&self) -> Result<(), Error> {
@@ -150,7 +176,12 @@ impl ExportOptions {
     }
 
     pub fn outline_params(&self) -> OutlineParams {
-        OutlineParams { tile_mm: self.tile_mm, joint_mm: self.joint_mm, clearance_mm: self.clearance_mm }
+        OutlineParams {
+            tile_mm: self.tile_mm,
+            joint_mm: self.joint_mm,
+            clearance_mm: self.clearance_mm,
+            joints: Vec::new(),
+        }
     }
 
     /// Height of the engraved labels.
@@ -158,6 +189,11 @@ impl ExportOptions {
         self.tile_mm / 10.0
     }
 }
+
+/// Label heights tried, as fractions of [`ExportOptions::label_mm`], largest first.
+const LABEL_SCALES: [f64; 6] = [1.0, 0.8, 0.6, 0.45, 0.35, 0.25];
+/// The smallest engraved label (mm) worth making.
+const MIN_LABEL_MM: f64 = 0.8;
 
 /// What was made of one tile type.
 #[derive(Clone, Debug, PartialEq)]
@@ -198,8 +234,22 @@ impl ExportReport {
 /// The nominal outline (before kerf compensation) of every tile type of a validated plan, in the
 /// plan's order.
 pub fn piece_outlines(plan: &Plan, opts: &ExportOptions) -> Result<Vec<PieceOutline>, Error> {
+    Ok(outlines_and_params(plan, opts)?.0)
+}
+
+/// The outline sizes of a plan's export: the options' sizes and the joint chosen for each edge
+/// width of the plan (see [`choose_joints`]).
+pub fn plan_outline_params(plan: &Plan, opts: &ExportOptions) -> Result<OutlineParams, Error> {
     let cells = render_cells(plan).map_err(Error::Param)?;
-    let params = opts.outline_params();
+    let mut params = opts.outline_params();
+    params.joints = joint::choose(&cells.geometries, &params, opts.min_feature_mm, opts.kerf_mm);
+    Ok(params)
+}
+
+fn outlines_and_params(plan: &Plan, opts: &ExportOptions) -> Result<(Vec<PieceOutline>, OutlineParams), Error> {
+    let cells = render_cells(plan).map_err(Error::Param)?;
+    let mut params = opts.outline_params();
+    params.joints = joint::choose(&cells.geometries, &params, opts.min_feature_mm, opts.kerf_mm);
     let mut at = 0;
     let ranges: Vec<(usize, usize)> = plan
         .tile_types
@@ -210,7 +260,9 @@ pub fn piece_outlines(plan: &Plan, opts: &ExportOptions) -> Result<Vec<PieceOutl
             r
         })
         .collect();
-    Ok(ranges.par_iter().map(|&(a, k)| piece_outline(&cells.geometries[a..a + k * k], k, &params)).collect())
+    let outlines =
+        ranges.par_iter().map(|&(a, k)| piece_outline(&cells.geometries[a..a + k * k], k, &params)).collect();
+    Ok((outlines, params))
 }
 
 /// A file name for a type id: its letters, digits, `-`, `_` and `.`, others as `_`.
@@ -235,7 +287,9 @@ pub fn export(plan: &Plan, dir: &Path, opts: &ExportOptions) -> Result<ExportRep
     opts.validate()?;
     validate(plan).map_err(|e| Error::Param(format!("invalid plan: {e}")))?;
     opts.validate_for(plan)?;
-    let outlines = piece_outlines(plan, opts)?;
+    let (outlines, params) = outlines_and_params(plan, opts)?;
+    let reach = params.joints.iter().map(|&(_, j)| j.reach()).fold(0.0, f64::max);
+    let gaps = neighbours::neighbour_gaps(plan, &outlines, opts.tile_mm, opts.clearance_mm, reach);
     let mut counts = vec![0usize; plan.tile_types.len()];
     let index = plan.type_index();
     for p in &plan.placements {
@@ -262,14 +316,23 @@ pub fn export(plan: &Plan, dir: &Path, opts: &ExportOptions) -> Result<ExportRep
             let t = &plan.tile_types[i];
             let nominal = &outlines[i];
             let cut = nominal.kerfed(opts.kerf_mm);
-            let violations = check(nominal, opts.min_feature_mm, opts.kerf_mm);
+            let mut violations = check(nominal, opts.min_feature_mm, opts.kerf_mm);
+            violations.extend(check_cut(&cut));
+            violations.extend(gaps[i].iter().copied());
             let (lo, hi) = cut.bounds();
-            // About 0.6 of the height per character, and the height itself.
-            let half = DVec2::new(0.3 * h * t.id.chars().count() as f64, 0.5 * h);
-            let label = match nominal.label_spot(1.1 * half.length()) {
-                Some(at) => Label { at, height: h, on_part: true },
-                None => Label { at: DVec2::new(nominal.side / 2.0, hi.y + h), height: h, on_part: false },
+            // About 0.6 of the height per character, and the height itself: the largest of the
+            // label heights that fits on the part (the engraving stays on the piece), else beside
+            // it at full height (the types listed as "beside" in bom.csv).
+            let chars = t.id.chars().count();
+            let heights: Vec<f64> = LABEL_SCALES.iter().map(|s| s * h).filter(|&x| x >= MIN_LABEL_MM).collect();
+            let label_margin = opts.clearance_mm / 2.0 + opts.min_feature_mm / 2.0;
+            let label = match nominal.label_fit(chars, &heights, label_margin) {
+                Some((at, height, vertical)) => Label { at, height, on_part: true, vertical },
+                None => {
+                    Label { at: DVec2::new(nominal.side / 2.0, hi.y + h), height: h, on_part: false, vertical: false }
+                }
             };
+            let half = DVec2::new(0.3 * label.height * chars as f64, 0.5 * label.height);
             let footprint = if label.on_part { (lo, hi) } else { (lo.min(label.at - half), hi.max(label.at + half)) };
             let density = t.density.iter().sum::<f64>() / t.density.len() as f64;
             let title = format!("wangfab tile {}: {k} x {k} cells of {} mm", t.id, svg::num(opts.tile_mm), k = t.size);
@@ -301,6 +364,26 @@ pub fn export(plan: &Plan, dir: &Path, opts: &ExportOptions) -> Result<ExportRep
             })
         })
         .collect::<Result<_, _>>()?;
+    if let Some(profile) = &opts.profile {
+        let bad: Vec<&TypeReport> = files.iter().map(|f| &f.report).filter(|r| !r.violations.is_empty()).collect();
+        if let Some(first) = bad.first() {
+            let v = first.violations[0];
+            return Err(Error::Param(format!(
+                "the plan cannot be cut with profile {profile} (kerf {} mm, minimum feature {} mm, clearance {} mm): \
+                 {} problems in {} types, first {} {} at ({:.2}, {:.2}) mm of type {}",
+                opts.kerf_mm,
+                opts.min_feature_mm,
+                opts.clearance_mm,
+                bad.iter().map(|r| r.violations.len()).sum::<usize>(),
+                bad.len(),
+                v.problem.name(),
+                svg::num(v.width),
+                v.at.x,
+                v.at.y,
+                first.id
+            )));
+        }
+    }
     let footprints: Vec<(DVec2, DVec2)> = files.iter().map(|f| f.report.footprint).collect();
     let sheet = DVec2::new(opts.sheet_mm[0], opts.sheet_mm[1]);
     let sheets = pack(&footprints, &counts, sheet, opts.spacing_mm).map_err(Error::Param)?;
@@ -355,19 +438,56 @@ pub fn export(plan: &Plan, dir: &Path, opts: &ExportOptions) -> Result<ExportRep
     out.extend(guide.into_iter().map(|(name, svg)| (format!("guide/{name}"), svg.into_bytes())));
     out.push(("bom.csv".to_string(), bom::bom_csv(&reports, opts.spacing_mm).into_bytes()));
     out.push(("check.csv".to_string(), check_csv.into_bytes()));
-    for sub in ["types", "sheets", "guide"] {
-        let d = dir.join(sub);
-        std::fs::create_dir_all(&d).map_err(|e| Error::Output { path: d.clone(), why: e.to_string() })?;
-    }
-    let mut staged = Staged::new();
-    let mut written = Vec::with_capacity(out.len());
-    for (name, bytes) in &out {
-        let p = dir.join(name);
-        staged.write(&p, bytes)?;
-        written.push(p);
-    }
-    staged.commit()?;
+    let written = replace_export(dir, &out)?;
     Ok(ExportReport { types: reports, sheets, pages: guide_pages(&written), files: written })
+}
+
+/// The folders an export owns whole inside its output folder, and its files there.
+const OWNED_DIRS: [&str; 3] = ["types", "sheets", "guide"];
+
+/// Writes `out` (paths relative to `dir`) so that `dir` holds this export and nothing of a previous
+/// one: everything is staged in a fresh folder inside `dir` (all or nothing, by [`Staged`]), then
+/// each folder the export owns (`types/`, `sheets/`, `guide/`) is swapped in whole for the old one
+/// and the loose files renamed over theirs. Files of the user's beside them are left alone.
+fn replace_export(dir: &Path, out: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, Error> {
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |e: std::io::Error| Error::Output { path: p.clone(), why: e.to_string() }
+    };
+    let stage = dir.join(format!(".wangfab-export-{}", std::process::id()));
+    if stage.exists() {
+        std::fs::remove_dir_all(&stage).map_err(io(&stage))?;
+    }
+    let new = stage.join("new");
+    let old = stage.join("old");
+    for sub in OWNED_DIRS {
+        let d = new.join(sub);
+        std::fs::create_dir_all(&d).map_err(io(&d))?;
+    }
+    std::fs::create_dir_all(&old).map_err(io(&old))?;
+    let result = (|| {
+        let mut staged = Staged::new();
+        for (name, bytes) in out {
+            staged.write(&new.join(name), bytes)?;
+        }
+        staged.commit()?;
+        for sub in OWNED_DIRS {
+            let (from, to) = (new.join(sub), dir.join(sub));
+            if to.exists() {
+                std::fs::rename(&to, old.join(sub)).map_err(io(&to))?;
+            }
+            std::fs::rename(&from, &to).map_err(io(&to))?;
+        }
+        for (name, _) in out.iter().filter(|(n, _)| !n.contains('/')) {
+            let to = dir.join(name);
+            std::fs::rename(new.join(name), &to).map_err(io(&to))?;
+        }
+        Ok(())
+    })();
+    let cleaned = std::fs::remove_dir_all(&stage).map_err(io(&stage));
+    result?;
+    cleaned?;
+    Ok(out.iter().map(|(name, _)| dir.join(name)).collect())
 }
 
 /// Guide pages among the written files.

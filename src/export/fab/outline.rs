@@ -11,8 +11,8 @@
 
 use glam::DVec2;
 
-use super::joint;
-use super::kerf::offset;
+use super::joint::{self, Joint};
+use super::poly;
 use crate::tile::TileGeometry;
 
 /// Points closer than this (mm) are one point.
@@ -36,16 +36,35 @@ pub struct PieceOutline {
     /// Side in millimetres.
     pub side: f64,
     /// The outer boundary first, with positive signed area (clockwise on screen), then the holes,
-    /// with negative signed area, so that the non-zero rule fills the part.
+    /// with negative signed area, so that the non-zero rule fills the part. A piece that would fall
+    /// apart has several outer boundaries, largest first, then all holes.
     pub contours: Vec<Contour>,
+    /// Separate black regions (1 for a piece that holds together).
+    pub regions: usize,
+    /// Where the traced outline crossed itself before it was resolved into regions (a joint cut
+    /// through a thin band or into a hole).
+    pub crossings: Vec<DVec2>,
 }
 
 /// Sizes (mm) that fix the outline of a piece.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct OutlineParams {
     pub tile_mm: f64,
     pub joint_mm: f64,
     pub clearance_mm: f64,
+    /// The joint of each edge segment width (mm) that has been chosen for (see
+    /// [`super::joint::choose`]); other widths get [`Joint::preferred`].
+    pub joints: Vec<(f64, Joint)>,
+}
+
+impl OutlineParams {
+    /// The joint of an edge segment `width` mm wide.
+    pub fn joint(&self, width: f64) -> Joint {
+        self.joints
+            .iter()
+            .find(|(w, _)| (w - width).abs() < 1e-9)
+            .map_or_else(|| Joint::preferred(width, self.joint_mm), |&(_, j)| j)
+    }
 }
 
 /// Signed shoelace area of a closed polygon.
@@ -102,6 +121,16 @@ fn edge_frame(row: usize, col: usize, side: usize) -> (DVec2, DVec2, DVec2) {
 
 /// The outline of a `k x k` piece made of `cells` (row-major, canonical orientation).
 pub fn piece_outline(cells: &[TileGeometry], k: usize, p: &OutlineParams) -> PieceOutline {
+    piece_outline_with(cells, k, p, &|w, _, _| p.joint(w))
+}
+
+/// [`piece_outline`] with the joint of each border edge given by `joint(width, cell, side)`.
+pub fn piece_outline_with(
+    cells: &[TileGeometry],
+    k: usize,
+    p: &OutlineParams,
+    joint_of: &dyn Fn(f64, usize, usize) -> Joint,
+) -> PieceOutline {
     let t = p.tile_mm;
     let outlines: Vec<_> = cells.iter().map(|g| g.outline()).collect();
     let to_mm = |row: usize, col: usize, q: DVec2| DVec2::new((col as f64 + q.x) * t, (row as f64 + q.y) * t);
@@ -114,8 +143,7 @@ pub fn piece_outline(cells: &[TileGeometry], k: usize, p: &OutlineParams) -> Pie
     };
     let edge = |row: usize, col: usize, side: usize| {
         let w = cells[row * k + col].widths[side] * t;
-        let (curve, smooth) = joint::curve(w, p.joint_mm);
-        let curve = offset(&curve, p.clearance_mm / 2.0, false);
+        let (curve, smooth) = joint::curve(w, joint_of(w, row * k + col, side));
         let (m, d, n) = edge_frame(row, col, side);
         let m = m * t;
         curve.into_iter().zip(smooth).map(move |(q, s)| (m + q.x * d + q.y * n, s))
@@ -158,7 +186,16 @@ pub fn piece_outline(cells: &[TileGeometry], k: usize, p: &OutlineParams) -> Pie
             contours.push(Contour { smooth: vec![true; pts.len()], pts });
         }
     }
-    PieceOutline { size: k, side: k as f64 * t, contours }
+    // The traced outline is exact where neighbours meet (their joints are one curve); each piece
+    // then gives up half the clearance all along its border (holes keep their size), so that
+    // neighbours have the clearance between them everywhere, not only at the joints.
+    let crossings = super::check::crossings(&contours);
+    if p.clearance_mm == 0.0 && crossings.is_empty() {
+        // A simple outline already: one region (the holes lie inside it), exact smooth flags.
+        return PieceOutline { size: k, side: k as f64 * t, contours, regions: 1, crossings };
+    }
+    let (contours, regions) = poly::offset(&contours, -p.clearance_mm / 2.0, 0.0);
+    PieceOutline { size: k, side: k as f64 * t, contours, regions, crossings }
 }
 
 impl PieceOutline {
@@ -167,14 +204,12 @@ impl PieceOutline {
         self.contours.iter().map(|c| signed_area(&c.pts)).sum()
     }
 
-    /// The path a cutter follows: every boundary moved half a kerf away from the material.
+    /// The path a cutter follows: every boundary moved half a kerf away from the material (round
+    /// joins, self-intersections resolved), and how many regions it encloses.
     pub fn kerfed(&self, kerf_mm: f64) -> PieceOutline {
-        let contours = self
-            .contours
-            .iter()
-            .map(|c| Contour { pts: offset(&c.pts, kerf_mm / 2.0, true), smooth: c.smooth.clone() })
-            .collect();
-        PieceOutline { contours, ..self.clone() }
+        let (contours, regions) = poly::offset(&self.contours, kerf_mm / 2.0, kerf_mm / 2.0);
+        let crossings = super::check::crossings(&contours);
+        PieceOutline { contours, regions, crossings, ..self.clone() }
     }
 
     /// The outline after `r` clockwise quarter turns about the piece's centre (the plan's rotation
@@ -223,26 +258,68 @@ impl PieceOutline {
             (0..n).map(move |i| (c.pts[i], c.pts[(i + 1) % n]))
         })
     }
+}
 
-    /// The black point farthest from the boundary among a grid of eight per cell side, if it is
-    /// at least `radius` from it: where an engraved label of that half-diagonal fits.
-    pub fn label_spot(&self, radius: f64) -> Option<DVec2> {
-        let steps = 8 * self.size;
+impl PieceOutline {
+    /// Where a label of `chars` characters fits on the part: the first height of `heights` (mm,
+    /// largest first) for which a box of 0.6 heights per character by one height, with a margin
+    /// of `margin` mm round it, lies inside the black at one of a grid of sixteen points per cell
+    /// side, upright or else turned a quarter (for a vertical band); the point, the height and
+    /// whether it is turned.
+    pub fn label_fit(&self, chars: usize, heights: &[f64], margin: f64) -> Option<(DVec2, f64, bool)> {
+        let steps = 16 * self.size;
         let step = self.side / steps as f64;
-        let mut best: Option<(f64, DVec2)> = None;
-        for i in 0..steps {
-            for j in 0..steps {
-                let q = DVec2::new((j as f64 + 0.5) * step, (i as f64 + 0.5) * step);
-                if self.contains(q) {
-                    let d = self.clearance(q);
-                    if best.is_none_or(|(bd, _)| d > bd) {
-                        best = Some((d, q));
-                    }
+        // Each black grid point with its distance to the boundary, farthest first.
+        let mut spots: Vec<(f64, DVec2)> = (0..steps * steps)
+            .map(|i| DVec2::new((i % steps) as f64 + 0.5, (i / steps) as f64 + 0.5) * step)
+            .filter(|&q| self.contains(q))
+            .map(|q| (self.clearance(q), q))
+            .collect();
+        spots.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.y.total_cmp(&b.1.y)).then(a.1.x.total_cmp(&b.1.x)));
+        let segs: Vec<(DVec2, DVec2)> = self.segments().collect();
+        for &h in heights {
+            for vertical in [false, true] {
+                let mut half = DVec2::new(0.3 * h * chars as f64, 0.5 * h) + DVec2::splat(margin);
+                if vertical {
+                    half = DVec2::new(half.y, half.x);
+                }
+                // A box fits where the boundary stays out of it (its centre being black).
+                let fits = |q: DVec2| {
+                    let (lo, hi) = (q - half, q + half);
+                    segs.iter().all(|&(a, b)| !segment_meets_box(a, b, lo, hi))
+                };
+                let found = spots.iter().take_while(|(d, _)| *d >= half.min_element()).find(|(_, q)| fits(*q));
+                if let Some(&(_, q)) = found {
+                    return Some((q, h, vertical));
                 }
             }
         }
-        best.filter(|&(d, _)| d >= radius).map(|(_, q)| q)
+        None
     }
+}
+
+/// Whether segment `a b` meets the box `lo..hi` (Liang-Barsky clipping).
+fn segment_meets_box(a: DVec2, b: DVec2, lo: DVec2, hi: DVec2) -> bool {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [(-d.x, a.x - lo.x), (d.x, hi.x - a.x), (-d.y, a.y - lo.y), (d.y, hi.y - a.y)] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return false;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+            if t0 > t1 {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// Distance from `q` to the segment `a b`.
@@ -258,7 +335,7 @@ mod tests {
     use super::*;
     use crate::tile::Shape;
 
-    const P: OutlineParams = OutlineParams { tile_mm: 30.0, joint_mm: 2.5, clearance_mm: 0.0 };
+    const P: OutlineParams = OutlineParams { tile_mm: 30.0, joint_mm: 2.5, clearance_mm: 0.0, joints: Vec::new() };
 
     #[test]
     fn one_cell_keeps_its_density_with_joints() {

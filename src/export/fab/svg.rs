@@ -23,6 +23,8 @@ pub struct Label {
     pub height: f64,
     /// Whether there was room on the part (otherwise the label is beside it).
     pub on_part: bool,
+    /// Turned a quarter counter-clockwise (reading upwards), to fit a vertical band.
+    pub vertical: bool,
 }
 
 /// A number in micrometres, without trailing zeros.
@@ -109,10 +111,15 @@ pub fn engrave_group(labels: &[(&str, Label)], out: &mut String) {
     for (text, l) in labels {
         let _ = writeln!(
             out,
-            r#"<text x="{}" y="{}" font-size="{}" dominant-baseline="central">{}</text>"#,
+            r#"<text x="{}" y="{}" font-size="{}" dominant-baseline="central"{}>{}</text>"#,
             num(l.at.x),
             num(l.at.y),
             num(l.height),
+            if l.vertical {
+                format!(r#" transform="rotate(-90 {} {})""#, num(l.at.x), num(l.at.y))
+            } else {
+                String::new()
+            },
             escape(text)
         );
     }
