@@ -157,6 +157,12 @@ pub fn curve(width: f64, joint: Joint) -> (Vec<DVec2>, Vec<bool>) {
 /// the cell one region. The joint depends only on the width, so any two edges of the same colour
 /// still mate; the butt edge always fits, so a piece never falls apart for its joints.
 pub fn choose(cells: &[TileGeometry], p: &OutlineParams, min_feature: f64, kerf: f64) -> Vec<(f64, Joint)> {
+    // The cells are checked as traced, without the clearance pulled off their borders (which
+    // would need a polygon offset per trial): black parts then need the minimum feature plus the
+    // clearance they will lose. The export checks every piece as cut, clearance included.
+    let min_feature = min_feature + p.clearance_mm;
+    let traced = OutlineParams { clearance_mm: 0.0, ..p.clone() };
+    let p = &traced;
     let key = |g: &TileGeometry| {
         let w = g.widths.map(f64::to_bits);
         (w, g.shape.rule, g.shape.exponent.to_bits(), g.shape.hole_radius.to_bits())

@@ -48,11 +48,18 @@ fn crosses(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
     (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u)
 }
 
-/// The least distance between the two sets of boundary pieces, and where (midway).
-fn closest(a: &[(DVec2, DVec2)], b: &[(DVec2, DVec2)]) -> (f64, DVec2) {
+/// The least distance between the two sets of boundary pieces, and where, among the pairs
+/// closer than `limit` (pairs whose boxes are `limit` apart are skipped); infinity if none is.
+fn closest(a: &[(DVec2, DVec2)], b: &[(DVec2, DVec2)], limit: f64) -> (f64, DVec2) {
     let mut best = (f64::INFINITY, DVec2::ZERO);
-    for &(p, q) in a {
-        for &(r, s) in b {
+    let boxes = |v: &[(DVec2, DVec2)]| v.iter().map(|&(p, q)| (p.min(q), p.max(q))).collect::<Vec<_>>();
+    let (ba, bb) = (boxes(a), boxes(b));
+    for (&(p, q), &(alo, ahi)) in a.iter().zip(&ba) {
+        for (&(r, s), &(blo, bhi)) in b.iter().zip(&bb) {
+            let gap = (blo - ahi).max(alo - bhi);
+            if gap.x >= limit || gap.y >= limit {
+                continue;
+            }
             if crosses(p, q, r, s) {
                 return (0.0, (p + q + r + s) / 4.0);
             }
@@ -138,7 +145,7 @@ pub fn neighbour_gaps(
             let (lo, hi) = (mid - half, mid + half);
             let sa = segments_in(&rotated[&k.a], at_a, lo, hi);
             let sb = segments_in(&rotated[&k.b], at_b, lo, hi);
-            let (d, at) = closest(&sa, &sb);
+            let (d, at) = closest(&sa, &sb, clearance);
             (d < clearance - TOL).then(|| {
                 // Back into a's canonical frame: undo its rotation about the piece's centre.
                 let side = outlines[k.a.0].side;

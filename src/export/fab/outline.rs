@@ -264,10 +264,10 @@ impl PieceOutline {
     /// Where a label of `chars` characters fits on the part: the first height of `heights` (mm,
     /// largest first) for which a box of 0.6 heights per character by one height, with a margin
     /// of `margin` mm round it, lies inside the black at one of a grid of sixteen points per cell
-    /// side, upright or else turned a quarter (for a vertical band); the point, the height and
+    /// side (eight for combined pieces), upright or else turned a quarter (for a vertical band); the point, the height and
     /// whether it is turned.
     pub fn label_fit(&self, chars: usize, heights: &[f64], margin: f64) -> Option<(DVec2, f64, bool)> {
-        let steps = 16 * self.size;
+        let steps = if self.size == 1 { 16 } else { 8 * self.size };
         let step = self.side / steps as f64;
         // Each black grid point with its distance to the boundary, farthest first.
         let mut spots: Vec<(f64, DVec2)> = (0..steps * steps)
