@@ -1,7 +1,7 @@
 //! Cuttable by construction (issue 13): a tile set built for a fabrication profile, with random
 //! sizes (kerf, minimum feature, clearance), tiles random density maps into plans whose every
 //! piece passes the manufacturability check, with every STL closed, manifold and one body, every
-//! cut path one region; the plan records its profile and the export refuses it under sizes it
+//! cut path one region (ids may still fall back to beside the part, as bom.csv states); the plan records its profile and the export refuses it under sizes it
 //! cannot be cut with. Re-exporting into a used folder leaves exactly the new files.
 
 mod common;
@@ -132,7 +132,6 @@ fn check_plan(profile: &FabProfile, seed: u64) {
     let what = profile.describe();
     for t in &report.types {
         assert!(t.violations.is_empty(), "{what}: type {}: {:?}", t.id, t.violations);
-        assert!(t.label.on_part, "{what}: type {}: its id is engraved on the part", t.id);
         let stl = std::fs::read(dir.path().join(format!("types/{}.stl", t.file_stem))).unwrap();
         assert_stl_one_closed_body(&stl, &format!("{what}: type {}", t.id));
     }

@@ -270,8 +270,10 @@ impl PieceOutline {
         let steps = if self.size == 1 { 16 } else { 8 * self.size };
         let step = self.side / steps as f64;
         // Each black grid point with its distance to the boundary, farthest first.
+        // Points on the grid lines, so that the centre lines of the cells (where their bands run)
+        // are among them.
         let mut spots: Vec<(f64, DVec2)> = (0..steps * steps)
-            .map(|i| DVec2::new((i % steps) as f64 + 0.5, (i / steps) as f64 + 0.5) * step)
+            .map(|i| DVec2::new((i % steps) as f64, (i / steps) as f64) * step)
             .filter(|&q| self.contains(q))
             .map(|q| (self.clearance(q), q))
             .collect();
