@@ -127,7 +127,7 @@ enum Source {
 pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     check_px(args.px)?;
     if args.export {
-        args.fab.options()?;
+        args.tileset.fab.export_options(None, &args.fab)?;
     }
     let mut times = Vec::new();
     let (field, rows) = stage(&mut times, "load", || {
@@ -221,7 +221,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let written = write_outputs(&plan, &args.out, px, true, args.device, &mut times, &mut staged)?;
     let export_dir = args.out.join("export");
     let export = match args.export {
-        true => Some((Instant::now(), stage_export(&plan, &export_dir, &args.fab, &mut staged)?)),
+        true => Some((Instant::now(), stage_export(&plan, &export_dir, &args.fab, &args.tileset.fab, &mut staged)?)),
         false => None,
     };
     staged.commit()?;
@@ -245,8 +245,8 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         );
     }
     print_summary(&plan, &times, &written);
-    if let Some((start, report)) = export {
-        return print_report(&report, &export_dir, &args.fab, start);
+    if let Some((start, (report, options))) = export {
+        return print_report(&report, &export_dir, &options, args.fab.strict, start);
     }
     Ok(ExitCode::SUCCESS)
 }
