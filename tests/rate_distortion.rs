@@ -180,3 +180,34 @@ fn type_budgets_below_the_classes_are_refused() {
     let r = tile_rd(&set, &map, linear(&set), &opts, &CpuScorer, Aim::Pieces(200));
     assert!(matches!(r, Err(Error::Budget(ref m)) if m.contains("24")), "{:?}", r.err());
 }
+
+#[test]
+fn the_sweep_front_never_rises_with_the_budgets() {
+    let dir = tempfile::tempdir().unwrap();
+    let img = common::data("moon.png");
+    // 24 x 16 cells: 24 blocks of 4x4 at the fewest pieces, 384 cells at the most.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wangfab"))
+        .args(["sweep", img.to_str().unwrap(), "--cols", "24", "--rows", "16", "--pieces", "24:384:5"])
+        .args(["--types", "30,48", "--out", dir.path().to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("pareto.csv")).unwrap();
+    let rows: Vec<Vec<String>> = csv.lines().skip(1).map(|l| l.split(',').map(String::from).collect()).collect();
+    assert_eq!(rows.len(), 10);
+    let num = |r: &Vec<String>, i: usize| r[i].parse::<f64>().unwrap();
+    // types_budget, pieces_budget, variants, price, pieces, types, .., mean_error (9).
+    for r in &rows {
+        assert!(num(r, 4) <= num(r, 1) && num(r, 5) <= num(r, 0), "budgets met: {r:?}");
+    }
+    for budget in [&rows[..5], &rows[5..]] {
+        for w in budget.windows(2) {
+            assert!(num(&w[1], 9) <= num(&w[0], 9), "more pieces, no more error: {w:?}");
+        }
+    }
+    for (a, b) in rows[..5].iter().zip(&rows[5..]) {
+        assert!(num(b, 9) <= num(a, 9), "more types, no more error: {a:?} {b:?}");
+    }
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!stderr.contains("panicked"));
+}
