@@ -19,7 +19,7 @@ use wangfab::limits::{check_grid, number};
 use wangfab::plan::validate;
 use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::rd::{Aim, LAMBDA_MAX, tile_rd};
-use wangfab::tiling::{PsiTarget, Tiled, allocate, search_psi, tile_at};
+use wangfab::tiling::{PsiTarget, Tiled, allocate, objective_error, search_psi, tile_at};
 
 /// The sample tiled by a bare `wangfab` (Greek coins, Brooklyn Museum, no known copyright).
 const SAMPLE: &[u8] = include_bytes!("../../examples/sample.png");
@@ -48,7 +48,7 @@ pub struct TileArgs {
     /// have [default: 0.08]; selects the psi pipeline unless --strategy is given.
     #[arg(long, allow_negative_numbers = true)]
     pub psi: Option<f64>,
-    /// The rate-distortion tiler's price of one piece, in units of cell error [default: 0.02].
+    /// The rate-distortion tiler's price of one piece, in units of cell error [default: 0.07].
     #[arg(long, allow_negative_numbers = true)]
     pub lambda: Option<f64>,
     /// At most N pieces, with the least error found (lambda, or psi, searched); below the fewest
@@ -77,7 +77,7 @@ pub struct TileArgs {
 }
 
 /// The rate-distortion tiler's default price of a piece.
-pub const DEFAULT_LAMBDA: f64 = 0.02;
+pub const DEFAULT_LAMBDA: f64 = 0.07;
 /// The psi pipeline's default threshold.
 pub const DEFAULT_PSI: f64 = 0.08;
 
@@ -122,6 +122,9 @@ pub fn load_grid(
 enum Source {
     Set(TileSet),
     Allocate { types: usize, pieces: usize, params: TileSetParams },
+    /// The rate-distortion tiler under a type budget: 1 to [`variants_for`] variants per class
+    /// tried, the least error kept.
+    Variants { types: usize, params: TileSetParams },
 }
 
 pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
@@ -155,14 +158,13 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         (Some(types), Some(pieces)) if free_set && engine != Engine::Rd => {
             Source::Allocate { types, pieces, params: args.tileset.params()? }
         }
-        (Some(types), _) if free_set => {
-            let params = TileSetParams { variants: variants_for(types), ..args.tileset.params()? };
-            Source::Set(stage(&mut times, "tile set", || args.tileset.build_with(params))?)
+        (Some(types), _) if free_set && engine == Engine::Rd => {
+            Source::Variants { types, params: args.tileset.params()? }
         }
         _ => Source::Set(stage(&mut times, "tile set", || args.tileset.load_or_build())?),
     };
     let range = match &source {
-        Source::Allocate { params, .. } => params.density_range,
+        Source::Allocate { params, .. } | Source::Variants { params, .. } => params.density_range,
         Source::Set(set) => set.params.density_range,
     };
     let mapping = Mapping { mode: args.range, range };
@@ -173,17 +175,45 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     println!("wangfab: {device_line}");
     let scorer = scorer.as_ref();
     let tiled = match source {
-        Source::Set(set) if engine == Engine::Rd => {
+        Source::Set(_) | Source::Variants { .. } if engine == Engine::Rd => {
             let aim = match target {
                 Some(PsiTarget::Pieces(n)) => Aim::Pieces(n),
                 Some(PsiTarget::Error(e)) => Aim::Error(e),
                 None => Aim::Lambda(lambda),
             };
-            let r = stage(&mut times, "tiling", || tile_rd(&set, &map, mapping, &opts, scorer, aim))?;
+            let candidates: Vec<Option<TileSet>> = match source {
+                Source::Set(set) => vec![Some(set)],
+                Source::Variants { types, .. } => (1..=variants_for(types)).map(|_| None).collect(),
+                Source::Allocate { .. } => unreachable!("the psi pipeline's allocation"),
+            };
+            let mut best: Option<(usize, wangfab::tiling::rd::RdTiled)> = None;
+            let mut last_err = None;
+            for (i, set) in candidates.into_iter().enumerate() {
+                let set = match set {
+                    Some(set) => set,
+                    None => {
+                        let params = TileSetParams { variants: i + 1, ..args.tileset.params()? };
+                        stage(&mut times, "tile set", || args.tileset.build_with(params))?
+                    }
+                };
+                match stage(&mut times, "tiling", || tile_rd(&set, &map, mapping, &opts, scorer, aim)) {
+                    Ok(r) => {
+                        let key = |r: &wangfab::tiling::rd::RdTiled| {
+                            (objective_error(&r.plan, opts.objective), r.plan.stats.pieces["total"])
+                        };
+                        if best.as_ref().is_none_or(|(_, b)| key(&r).0 < key(b).0) {
+                            best = Some((set.variants(), r));
+                        }
+                    }
+                    Err(e) => last_err = Some(e),
+                }
+            }
+            let Some((variants, r)) = best else {
+                return Err(last_err.expect("a candidate ran").into());
+            };
             let mu = r.mu.map_or(String::new(), |m| format!(", mu {m:.4} (types within {})", opts.max_types.unwrap_or(0)));
             println!(
-                "wangfab: rate-distortion tiling, {} variant(s) per class, lambda {:.5}{mu}, {} dynamic types generated",
-                set.variants(),
+                "wangfab: rate-distortion tiling, {variants} variant(s) per class, lambda {:.5}{mu}, {} dynamic types generated",
                 r.lambda,
                 r.dynamic_types
             );
@@ -193,6 +223,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
             Some(t) => search_psi(&set, &map, mapping, &opts, scorer, t),
             None => tile_at(&set, &map, mapping, &opts, scorer, opts.psi),
         }),
+        Source::Variants { .. } => unreachable!("chosen for the rate-distortion tiler only"),
         Source::Allocate { types, pieces, params } => {
             let generator = (args.tileset.generator, args.tileset.seed);
             let a = stage(&mut times, "allocation", || {
