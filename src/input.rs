@@ -24,7 +24,9 @@ pub fn decode_image(path: &Path, per_pixel: u64, max_memory: u64) -> Result<Dyna
     let reader = ImageReader::new(Cursor::new(&bytes[..])).with_guessed_format().map_err(|e| bad(e.to_string()))?;
     let format = reader.format().ok_or_else(|| bad("not an image the decoder recognises".into()))?;
     match format {
-        ImageFormat::Jpeg if !jpeg_is_complete(&bytes) => return Err(bad("truncated JPEG (no end-of-image marker)".into())),
+        ImageFormat::Jpeg if !jpeg_is_complete(&bytes) => {
+            return Err(bad("truncated JPEG (no end-of-image marker)".into()));
+        }
         ImageFormat::Png if !png_is_complete(&bytes) => return Err(bad("truncated PNG (no IEND chunk)".into())),
         _ => {}
     }

@@ -94,7 +94,10 @@ mod tests {
     fn a_need_over_the_limit_names_the_option() {
         assert!(check_memory("x", 10, 10).is_ok());
         let e = check_memory("a 65500 x 65500 image", product(&[65500, 65500, 7]), 2 << 30).unwrap_err();
-        assert_eq!(e.to_string(), "a 65500 x 65500 image needs about 28.0 GB, over the 2.0 GB of --max-memory (raise it to go on)");
+        assert_eq!(
+            e.to_string(),
+            "a 65500 x 65500 image needs about 28.0 GB, over the 2.0 GB of --max-memory (raise it to go on)"
+        );
         assert_eq!(product(&[u64::MAX, 2]), u64::MAX);
         assert_eq!([number(1e308), number(-0.1), number(2.5e-9), number(f64::NAN)], ["1e308", "-0.1", "2.5e-9", "NaN"]);
     }

@@ -304,7 +304,11 @@ fn tile_sets_with_bad_fields_name_the_file_and_the_field() {
     v["elementary"][1]["id"] = v["elementary"][0]["id"].clone();
     let p = dir.path().join("dup.json");
     std::fs::write(&p, v.to_string()).unwrap();
-    assert_refused(&["tile", s(&horse), "--tileset", s(&p), "--out", "o"], dir.path(), "dup.json: tile id res-00 is listed twice");
+    assert_refused(
+        &["tile", s(&horse), "--tileset", s(&p), "--out", "o"],
+        dir.path(),
+        "dup.json: tile id res-00 is listed twice",
+    );
     let mut v: Value = serde_json::from_str(&bases().tileset).unwrap();
     v["combined"][0]["patch"] = serde_json::json!([0.5]);
     std::fs::write(&p, v.to_string()).unwrap();
@@ -317,7 +321,11 @@ fn a_failing_write_leaves_every_file_as_it_was() {
     let horse = data("horse.png");
     // A folder where error.png goes: the run fails once the other files are written.
     std::fs::create_dir_all(dir.path().join("o/error.png/k")).unwrap();
-    assert_refused(&["tile", s(&horse), "--cols", "12", "--out", "o"], dir.path(), "error.png: cannot write: is a folder");
+    assert_refused(
+        &["tile", s(&horse), "--cols", "12", "--out", "o"],
+        dir.path(),
+        "error.png: cannot write: is a folder",
+    );
     // With --export, a failing export keeps the plan and its renders out too; a missing output
     // folder is not created.
     std::fs::create_dir_all(dir.path().join("o2/export/bom.csv")).unwrap();

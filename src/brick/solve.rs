@@ -250,9 +250,9 @@ impl Solver {
                         "({count} cycles all run straight round the torus) an exhaustive search finds no tiling"
                     ),
                 },
-                Searched::GaveUp(why) => Outcome::Unsupported(format!(
-                    "{count} cycles all run straight round the torus and {why}"
-                )),
+                Searched::GaveUp(why) => {
+                    Outcome::Unsupported(format!("{count} cycles all run straight round the torus and {why}"))
+                }
             };
             return (Shape::StraightCycles, cells, outcome);
         }

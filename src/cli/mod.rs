@@ -2,8 +2,8 @@
 
 mod brick;
 mod export;
-mod multiscale;
 mod memory;
+mod multiscale;
 mod outputs;
 mod process;
 mod render;

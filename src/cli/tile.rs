@@ -121,10 +121,17 @@ pub fn load_grid(
 /// `--target-pieces`, no `--variants` or `--tileset`), which builds its own.
 enum Source {
     Set(TileSet),
-    Allocate { types: usize, pieces: usize, params: TileSetParams },
+    Allocate {
+        types: usize,
+        pieces: usize,
+        params: TileSetParams,
+    },
     /// The rate-distortion tiler under a type budget: 1 to [`variants_for`] variants per class
     /// tried, the least error kept.
-    Variants { types: usize, params: TileSetParams },
+    Variants {
+        types: usize,
+        params: TileSetParams,
+    },
 }
 
 pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
@@ -211,11 +218,11 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
             let Some((variants, r)) = best else {
                 return Err(last_err.expect("a candidate ran").into());
             };
-            let mu = r.mu.map_or(String::new(), |m| format!(", mu {m:.4} (types within {})", opts.max_types.unwrap_or(0)));
+            let mu =
+                r.mu.map_or(String::new(), |m| format!(", mu {m:.4} (types within {})", opts.max_types.unwrap_or(0)));
             println!(
                 "wangfab: rate-distortion tiling, {variants} variant(s) per class, lambda {:.5}{mu}, {} dynamic types generated",
-                r.lambda,
-                r.dynamic_types
+                r.lambda, r.dynamic_types
             );
             Tiled { psi: f64::NAN, plan: r.plan, levels: Vec::new() }
         }

@@ -8,11 +8,11 @@ use anyhow::Context;
 use super::export::ProfileOpts;
 use super::stages::stage;
 use wangfab::export::Staged;
+use wangfab::limits::number;
 use wangfab::matching::error::MAX_K;
 use wangfab::tile::Rule;
-use wangfab::tileset::generate::Generator;
-use wangfab::limits::number;
 use wangfab::tileset::cost::check_build;
+use wangfab::tileset::generate::Generator;
 use wangfab::tileset::{TileSet, TileSetParams};
 
 /// The paper's edge widths for densities 0.1, 0.5 and 0.9 (section 4.2).

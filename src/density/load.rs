@@ -115,7 +115,8 @@ fn check_npy_shape(bytes: &[u8]) -> Result<(), String> {
     let Some(text) = header.and_then(|r| bytes.get(r)).and_then(|h| std::str::from_utf8(h).ok()) else {
         return Ok(());
     };
-    let Some(dims) = text.split_once("shape").and_then(|(_, rest)| rest.split_once('(')).and_then(|(_, r)| r.split_once(')'))
+    let Some(dims) =
+        text.split_once("shape").and_then(|(_, rest)| rest.split_once('(')).and_then(|(_, r)| r.split_once(')'))
     else {
         return Ok(());
     };
@@ -124,7 +125,10 @@ fn check_npy_shape(bytes: &[u8]) -> Result<(), String> {
     let mut size: u64 = 16;
     for d in dims.0.split(',').map(str::trim).filter(|d| !d.is_empty()) {
         // Python 2's numpy wrote long integers as `3L`.
-        let d: u64 = d.trim_end_matches('L').parse().map_err(|_| format!("array shape ({}) is not a list of sizes", dims.0.trim()))?;
+        let d: u64 = d
+            .trim_end_matches('L')
+            .parse()
+            .map_err(|_| format!("array shape ({}) is not a list of sizes", dims.0.trim()))?;
         size = size.checked_mul(d.max(1)).ok_or_else(|| format!("array shape ({}) is too large", dims.0.trim()))?;
     }
     Ok(())

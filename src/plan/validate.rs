@@ -103,7 +103,11 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
     if let Some(m) = &t.mapping {
         let (lo, hi) = m.range;
         if !(0.0 <= lo && lo < hi && hi <= 1.0) {
-            return Err(format!("target.mapping.range [{}, {}] must satisfy 0 <= lo < hi <= 1", number(lo), number(hi)));
+            return Err(format!(
+                "target.mapping.range [{}, {}] must satisfy 0 <= lo < hi <= 1",
+                number(lo),
+                number(hi)
+            ));
         }
     }
     if !(2..=MAX_COLORS).contains(&plan.colors) || plan.edge_widths.len() != plan.colors {

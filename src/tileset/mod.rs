@@ -131,7 +131,10 @@ fn check_params(p: &TileSetParams) -> Result<(), String> {
         return Err(format!("min_feature {} must be within (0, 0.25) tile sides", number(p.min_feature)));
     }
     if !(EXPONENT_MIN..=EXPONENT_MAX).contains(&p.default_exponent) {
-        return Err(format!("default_exponent {} must be {EXPONENT_MIN} to {EXPONENT_MAX}", number(p.default_exponent)));
+        return Err(format!(
+            "default_exponent {} must be {EXPONENT_MIN} to {EXPONENT_MAX}",
+            number(p.default_exponent)
+        ));
     }
     if !(1..=MAX_VARIANTS).contains(&p.variants) {
         return Err(format!("variants {} must be 1 to {MAX_VARIANTS}", p.variants));

@@ -26,8 +26,8 @@ pub use edges::EdgeGrid;
 pub use hierarchical::{LevelReport, MultiScaleOptions, Order, Strategy, tile_multiscale};
 pub use optimize::{CellCost, Constraints, DensityCost, FREE, OptimizeOptions, optimize, optimize_edges};
 pub use perceived::{Objective, refine_perceived};
-pub use psi::{PSI_MAX, PsiTarget, Tiled, objective_error, search_psi, tile_at};
 use psi::search_psi_steps;
+pub use psi::{PSI_MAX, PsiTarget, Tiled, objective_error, search_psi, tile_at};
 pub use scanline::{scanline, scanline_edges};
 
 use crate::density::{DensityMap, Mapping};

@@ -6,7 +6,6 @@ mod pareto;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-
 use super::multiscale::MultiScaleArgs;
 use super::tile::load_grid;
 use super::tileset::TileSetOpts;

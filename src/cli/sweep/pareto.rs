@@ -94,8 +94,8 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
             // the one of the next smaller type budget: each meets this budget too.
             let mut best = own;
             for other in [row.last(), below[i].as_ref()].into_iter().flatten() {
-                let meets = other.plan.stats.pieces["total"] <= p
-                    && t.is_none_or(|t| other.plan.stats.types["total"] <= t);
+                let meets =
+                    other.plan.stats.pieces["total"] <= p && t.is_none_or(|t| other.plan.stats.types["total"] <= t);
                 if meets && error(&other.plan) < error(&best.plan) {
                     best = Point { plan: other.plan.clone(), carried: true, ..*other };
                 }

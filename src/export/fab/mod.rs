@@ -327,11 +327,21 @@ pub fn export(plan: &Plan, dir: &Path, opts: &ExportOptions) -> Result<ExportRep
 
 /// [`export`] into `staged`, to be committed with the caller's other files (the export's folders
 /// are merged into an existing `dir` then, not swapped in whole).
-pub fn export_staged(plan: &Plan, dir: &Path, opts: &ExportOptions, staged: &mut Staged) -> Result<ExportReport, Error> {
+pub fn export_staged(
+    plan: &Plan,
+    dir: &Path,
+    opts: &ExportOptions,
+    staged: &mut Staged,
+) -> Result<ExportReport, Error> {
     export_into(plan, dir, opts, Some(staged))
 }
 
-fn export_into(plan: &Plan, dir: &Path, opts: &ExportOptions, staged: Option<&mut Staged>) -> Result<ExportReport, Error> {
+fn export_into(
+    plan: &Plan,
+    dir: &Path,
+    opts: &ExportOptions,
+    staged: Option<&mut Staged>,
+) -> Result<ExportReport, Error> {
     opts.validate()?;
     validate(plan).map_err(|e| Error::Param(format!("invalid plan: {e}")))?;
     opts.validate_for(plan)?;

@@ -99,7 +99,8 @@ pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
         s.set_quadrant(q, &table, 0, &mut out);
         return out;
     }
-    let quads = [Quadrant { ox: 0, oy: 0 }, Quadrant { ox: 2, oy: 0 }, Quadrant { ox: 0, oy: 2 }, Quadrant { ox: 2, oy: 2 }];
+    let quads =
+        [Quadrant { ox: 0, oy: 0 }, Quadrant { ox: 2, oy: 0 }, Quadrant { ox: 0, oy: 2 }, Quadrant { ox: 2, oy: 2 }];
     let [nw, ne, sw, se] = quads.map(|q| s.quadrant(q));
     // Cross half-lines: t (NW | NE), r (NE / SE), m (SW | SE), l (NW / SW). Quadrant combos:
     // NW (E = t, S = l), NE (S = r, W = t), SE (N = r, W = m), SW (N = l, E = m).
@@ -440,7 +441,8 @@ impl<'p, 'a> Solver<'p, 'a> {
     fn set_border_of_cell(&self, x: usize, y: usize, out: &mut BlockSolution) {
         let (n, b) = (self.p.n, self.p.b);
         let border = Self::border_slots(b, x, y);
-        let slots = [(true, y * b + x), (false, y * (b + 1) + x + 1), (true, (y + 1) * b + x), (false, y * (b + 1) + x)];
+        let slots =
+            [(true, y * b + x), (false, y * (b + 1) + x + 1), (true, (y + 1) * b + x), (false, y * (b + 1) + x)];
         let get = |o: &BlockSolution, (hz, i): (bool, usize)| if hz { o.h[i] } else { o.v[i] };
         let free: Vec<(usize, usize)> = border.iter().enumerate().filter_map(|(d, s)| s.map(|pos| (d, pos))).collect();
         if free.is_empty() {
@@ -530,17 +532,31 @@ mod tests {
         let border_unary = |horizontal: bool, i: usize| -> Option<usize> {
             if horizontal {
                 let (y, x) = (i / b, i % b);
-                if y == 0 { Some(N * b + x) } else if y == b { Some(S * b + x) } else { None }
+                if y == 0 {
+                    Some(N * b + x)
+                } else if y == b {
+                    Some(S * b + x)
+                } else {
+                    None
+                }
             } else {
                 let (y, x) = (i / (b + 1), i % (b + 1));
-                if x == 0 { Some(W * b + y) } else if x == b { Some(E * b + y) } else { None }
+                if x == 0 {
+                    Some(W * b + y)
+                } else if x == b {
+                    Some(E * b + y)
+                } else {
+                    None
+                }
             }
         };
         let choices: Vec<Vec<u8>> = (0..hl + vl)
             .map(|e| {
                 let (horizontal, i) = if e < hl { (true, e) } else { (false, e - hl) };
                 (0..n as u8)
-                    .filter(|&c| border_unary(horizontal, i).is_none_or(|u| p.unary[u * MAX_COLORS + c as usize].is_finite()))
+                    .filter(|&c| {
+                        border_unary(horizontal, i).is_none_or(|u| p.unary[u * MAX_COLORS + c as usize].is_finite())
+                    })
                     .collect()
             })
             .collect();
@@ -580,7 +596,8 @@ mod tests {
                 };
                 cells.min(piece)
             };
-            let split: f32 = (0..b / 2).flat_map(|qy| (0..b / 2).map(move |qx| (qx, qy))).map(|(qx, qy)| quad(2 * qx, 2 * qy)).sum();
+            let split: f32 =
+                (0..b / 2).flat_map(|qy| (0..b / 2).map(move |qx| (qx, qy))).map(|(qx, qy)| quad(2 * qx, 2 * qy)).sum();
             let whole = match (p.whole, b == 4, uniform(0, 0, b)) {
                 (Some(table), true, Some(t)) => table[t] + p.lambda,
                 _ => f32::INFINITY,

@@ -56,15 +56,16 @@ impl CellTable {
     /// `allowed[i]` says whether `set.elementary[i]` may be used.
     pub fn new(set: &TileSet, allowed: &[bool]) -> Self {
         let (v, classes) = (set.variants(), set.classes.len());
-        let dens = (0..set.colors().pow(4))
-            .flat_map(|t| {
-                let class = set.classes.classify_index(t).0;
-                (0..v).map(move |var| (class, var))
-            })
-            .map(|(class, var)| {
-                if allowed[var * classes + class] { set.variant(class, var).density as f32 } else { f32::INFINITY }
-            })
-            .collect();
+        let dens =
+            (0..set.colors().pow(4))
+                .flat_map(|t| {
+                    let class = set.classes.classify_index(t).0;
+                    (0..v).map(move |var| (class, var))
+                })
+                .map(|(class, var)| {
+                    if allowed[var * classes + class] { set.variant(class, var).density as f32 } else { f32::INFINITY }
+                })
+                .collect();
         CellTable { variants: v, dens }
     }
 

@@ -7,12 +7,12 @@ use super::pieces::PieceTable;
 use super::state::{Piece, State, Tables, tuple_index};
 use crate::density::{DensityMap, Mapping};
 use crate::plan::{Placement, Plan};
+use crate::tile::rotate_square;
+use crate::tileset::TileSet;
 use crate::tiling::perceived::{Objective, refine_perceived};
 use crate::tiling::{
     Constraints, EdgeGrid, FREE, OptimizeOptions, combined_type, elementary_type, finish_plan, optimize_edges,
 };
-use crate::tile::rotate_square;
-use crate::tileset::TileSet;
 
 /// Sweeps of block and strip moves at most.
 const MAX_SWEEPS: usize = 12;
@@ -122,18 +122,7 @@ impl<'a> Engine<'a> {
             .flat_map(|r| (0..pad.cols).map(move |c| (c, r)))
             .map(|(c, r)| pad.is_real(c, r) && !s.large[r * pad.cols + c])
             .collect();
-        let mut fixed = EdgeGrid::new(pad.cols, pad.rows);
-        fixed.h.fill(FREE);
-        fixed.v.fill(FREE);
-        for r in 0..pad.rows {
-            for c in (0..pad.cols).filter(|&c| s.large[r * pad.cols + c]) {
-                let (h, v) = (r * pad.cols + c, r * (pad.cols + 1) + c);
-                fixed.h[h] = s.edges.h[h];
-                fixed.h[h + pad.cols] = s.edges.h[h + pad.cols];
-                fixed.v[v] = s.edges.v[v];
-                fixed.v[v + 1] = s.edges.v[v + 1];
-            }
-        }
+        let fixed = fixed_around(&s.edges, |cell| s.large[cell]);
         Constraints { active, fixed }
     }
 
@@ -184,21 +173,7 @@ impl<'a> Engine<'a> {
             }
         }
         if objective == Objective::Perceived && self.allowed.elementary.iter().all(|&a| a) {
-            let fixed = {
-                let mut f = EdgeGrid::new(cols, rows);
-                f.h.fill(FREE);
-                f.v.fill(FREE);
-                for r in 0..rows {
-                    for c in (0..cols).filter(|&c| !active[r * cols + c]) {
-                        let (h, v) = (r * cols + c, r * (cols + 1) + c);
-                        f.h[h] = edges.h[h];
-                        f.h[h + cols] = edges.h[h + cols];
-                        f.v[v] = edges.v[v];
-                        f.v[v + 1] = edges.v[v + 1];
-                    }
-                }
-                f
-            };
+            let fixed = fixed_around(&edges, |cell| !active[cell]);
             let k = Constraints { active: active.clone(), fixed };
             refine_perceived(&self.set, map, sigma, Some(&k), &covered, &mut edges, &mut variants);
         }
@@ -251,6 +226,25 @@ impl<'a> Engine<'a> {
             })
             .collect()
     }
+}
+
+/// The edges of `edges` around every cell that `covered` selects (row-major index), [`FREE`]
+/// elsewhere: the strip moves' fixed edges beside combined pieces.
+fn fixed_around(edges: &EdgeGrid, covered: impl Fn(usize) -> bool) -> EdgeGrid {
+    let (cols, rows) = (edges.cols, edges.rows);
+    let mut fixed = EdgeGrid::new(cols, rows);
+    fixed.h.fill(FREE);
+    fixed.v.fill(FREE);
+    for r in 0..rows {
+        for c in (0..cols).filter(|&c| covered(r * cols + c)) {
+            let (h, v) = (r * cols + c, r * (cols + 1) + c);
+            fixed.h[h] = edges.h[h];
+            fixed.h[h + cols] = edges.h[h + cols];
+            fixed.v[v] = edges.v[v];
+            fixed.v[v + 1] = edges.v[v + 1];
+        }
+    }
+    fixed
 }
 
 /// Marks block (bx, by) and its eight neighbours.
@@ -363,7 +357,10 @@ impl Engine<'_> {
                     continue;
                 }
                 if let Some(two) = self.two.as_ref() {
-                    for (dx, dy) in [(0, 0), (2, 0), (0, 2), (2, 2)].into_iter().filter(|&(dx, dy)| dx < pad.block && dy < pad.block) {
+                    for (dx, dy) in [(0, 0), (2, 0), (0, 2), (2, 2)]
+                        .into_iter()
+                        .filter(|&(dx, dy)| dx < pad.block && dy < pad.block)
+                    {
                         place(&mut s, two, x0 + dx, y0 + dy);
                     }
                 }

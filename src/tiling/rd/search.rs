@@ -8,11 +8,11 @@ use super::select;
 use super::state::State;
 use crate::Error;
 use crate::density::{DensityMap, Mapping};
-use crate::plan::Plan;
-use crate::tiling::dynamic::{DynamicParams, generate_dynamic};
 use crate::matching::Scorer;
-use crate::tiling::{MultiScaleOptions, Objective, PsiTarget, Strategy, objective_error, search_psi_steps, tile_at};
+use crate::plan::Plan;
 use crate::tileset::TileSet;
+use crate::tiling::dynamic::{DynamicParams, generate_dynamic};
+use crate::tiling::{MultiScaleOptions, Objective, PsiTarget, Strategy, objective_error, search_psi_steps, tile_at};
 
 /// The smallest price of a piece searched: large tiles only where they are nearly exact.
 pub const LAMBDA_MIN: f64 = 1e-4;
@@ -117,7 +117,14 @@ pub fn tile_rd(
             let (engine, _, mu) = search.within_types(engine, s, l1);
             let l1 = l1 as f64;
             let (l, s) = search
-                .bisect(&engine, &start, &fits, Direction::Down, ((l1 / 4.0).max(LAMBDA_MIN), (l1 * 4.0).min(LAMBDA_MAX)), REFINE_STEPS)
+                .bisect(
+                    &engine,
+                    &start,
+                    &fits,
+                    Direction::Down,
+                    ((l1 / 4.0).max(LAMBDA_MIN), (l1 * 4.0).min(LAMBDA_MAX)),
+                    REFINE_STEPS,
+                )
                 .or_else(|| search.bisect(&engine, &start, &fits, Direction::Down, (l1 * 4.0, LAMBDA_MAX), STEPS))
                 .ok_or_else(|| search.missed_pieces(p, p_min))?;
             let (l, s) = search.polish(&engine, (l, s), &fits);
@@ -125,18 +132,23 @@ pub fn tile_rd(
         }
         Aim::Error(bound) => {
             let fits = |e: &Engine, s: &State| search.error_of(e, s) <= bound;
-            let miss = || {
-                Error::Budget(format!("no tiling found reaches error {bound}: the elementary tiles alone miss it"))
-            };
-            let (l1, s1) = search
-                .bisect(&base, &start, &fits, Direction::Up, (LAMBDA_MIN, LAMBDA_MAX), STEPS)
-                .ok_or_else(miss)?;
+            let miss =
+                || Error::Budget(format!("no tiling found reaches error {bound}: the elementary tiles alone miss it"));
+            let (l1, s1) =
+                search.bisect(&base, &start, &fits, Direction::Up, (LAMBDA_MIN, LAMBDA_MAX), STEPS).ok_or_else(miss)?;
             let (engine, s, dynamic) = search.with_dynamic(base, s1, l1);
             // The type budget chooses the tiles; the search descends from the warm start again.
             let (engine, _, mu) = search.within_types(engine, s, l1);
             let l1 = l1 as f64;
             let (l, s) = search
-                .bisect(&engine, &start, &fits, Direction::Up, ((l1 / 4.0).max(LAMBDA_MIN), (l1 * 4.0).min(LAMBDA_MAX)), REFINE_STEPS)
+                .bisect(
+                    &engine,
+                    &start,
+                    &fits,
+                    Direction::Up,
+                    ((l1 / 4.0).max(LAMBDA_MIN), (l1 * 4.0).min(LAMBDA_MAX)),
+                    REFINE_STEPS,
+                )
                 .or_else(|| search.bisect(&engine, &start, &fits, Direction::Up, (LAMBDA_MIN, l1 / 4.0), STEPS))
                 .ok_or_else(miss)?;
             (engine, s, l, mu, dynamic)
@@ -152,7 +164,10 @@ pub fn tile_rd(
     if let Some(t) = opts.max_types
         && stats.types["total"] > t
     {
-        return Err(Error::Budget(format!("no tiling found within {t} types (the fewest found: {})", stats.types["total"])));
+        return Err(Error::Budget(format!(
+            "no tiling found within {t} types (the fewest found: {})",
+            stats.types["total"]
+        )));
     }
     Ok(RdTiled { plan, lambda: lambda as f64, mu, dynamic_types: dynamic })
 }
@@ -225,7 +240,12 @@ impl Search<'_> {
 
     /// Spends what a piece budget leaves: descents at slightly lower prices from the tiling found,
     /// each kept when it still fits with less error.
-    fn polish(&self, engine: &Engine, (lambda, s): (f32, State), fits: &dyn Fn(&Engine, &State) -> bool) -> (f32, State) {
+    fn polish(
+        &self,
+        engine: &Engine,
+        (lambda, s): (f32, State),
+        fits: &dyn Fn(&Engine, &State) -> bool,
+    ) -> (f32, State) {
         let error = |s: &State| s.error(&engine.tables(), &|p| engine.densities(p));
         let mut best = (lambda, error(&s), s);
         for f in POLISH {
@@ -280,9 +300,8 @@ impl Search<'_> {
             return (engine, s, 0);
         }
         let pad = self.pad;
-        let may = |x: usize, y: usize, k: usize| {
-            (y..y + k).all(|r| (x..x + k).all(|c| !pad.no_piece[r * pad.cols + c]))
-        };
+        let may =
+            |x: usize, y: usize, k: usize| (y..y + k).all(|r| (x..x + k).all(|c| !pad.no_piece[r * pad.cols + c]));
         let params = DynamicParams {
             groups: opts.dynamic,
             generator: opts.generator,
