@@ -87,6 +87,25 @@ pub fn variants_for(types: usize) -> usize {
     (types / 45).clamp(1, 3)
 }
 
+/// The psi pipeline's search returns its closest tiling when no psi meets the aim: an error then,
+/// never a plan that looks like an answer.
+pub fn missed_by_psi(tiled: &Tiled, target: Option<PsiTarget>, objective: wangfab::tiling::Objective) -> anyhow::Result<()> {
+    let s = &tiled.plan.stats;
+    match target {
+        Some(PsiTarget::Pieces(n)) if s.pieces["total"] > n => anyhow::bail!(
+            "the psi pipeline reaches no fewer than {} pieces (psi {:.2}), not {n}; --strategy rd meets any budget from the all-largest tiling up",
+            s.pieces["total"],
+            tiled.psi
+        ),
+        Some(PsiTarget::Error(e)) if objective_error(&tiled.plan, objective) > e => anyhow::bail!(
+            "the psi pipeline reaches no error below {:.4} (psi {:.2}), not {e}",
+            objective_error(&tiled.plan, objective),
+            tiled.psi
+        ),
+        _ => Ok(()),
+    }
+}
+
 /// Rows for `cols` columns that keep the input's aspect ratio.
 fn rows_for(cols: usize, width: usize, height: usize) -> usize {
     ((cols as f64 * height as f64 / width as f64).round() as usize).max(1)
@@ -226,10 +245,14 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
             );
             Tiled { psi: f64::NAN, plan: r.plan, levels: Vec::new() }
         }
-        Source::Set(set) => stage(&mut times, "tiling", || match target {
-            Some(t) => search_psi(&set, &map, mapping, &opts, scorer, t),
-            None => tile_at(&set, &map, mapping, &opts, scorer, opts.psi),
-        }),
+        Source::Set(set) => {
+            let tiled = stage(&mut times, "tiling", || match target {
+                Some(t) => search_psi(&set, &map, mapping, &opts, scorer, t),
+                None => tile_at(&set, &map, mapping, &opts, scorer, opts.psi),
+            });
+            missed_by_psi(&tiled, target, opts.objective)?;
+            tiled
+        }
         Source::Variants { .. } => unreachable!("chosen for the rate-distortion tiler only"),
         Source::Allocate { types, pieces, params } => {
             let generator = (args.tileset.generator, args.tileset.seed);

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use super::SweepArgs;
 use crate::cli::multiscale::Engine;
-use crate::cli::tile::{load_grid, variants_for};
+use crate::cli::tile::{load_grid, missed_by_psi, variants_for};
 use wangfab::density::{Mapping, RangeMode, density_map};
 use wangfab::export::{ParetoCurve, Staged, write_pareto_plot};
 use wangfab::gpu::select_scorer;
@@ -19,6 +19,8 @@ use wangfab::tiling::{Objective, PsiTarget, allocate, objective_error, search_ps
 
 /// One budget's tiling: the plan, what chose it, and whether it was carried from a smaller budget.
 struct Point {
+    /// The piece budget.
+    budget: usize,
     plan: Plan,
     variants: usize,
     /// lambda (rate-distortion) or psi.
@@ -59,7 +61,7 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
     );
     let error = |p: &Plan| objective_error(p, opts.objective);
     let mut curves = Vec::new();
-    let mut below: Vec<Option<Point>> = (0..pieces.len()).map(|_| None).collect();
+    let mut below: Vec<Point> = Vec::new();
     for &t in &budgets {
         let free_set = args.tileset.tileset.is_none() && args.tileset.variants.is_none();
         let set = match (engine, t) {
@@ -73,31 +75,35 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
         let mapping = Mapping { mode: RangeMode::Linear, range: params.density_range };
         let map = density_map(&field, args.cols, rows, mapping);
         let mut row: Vec<Point> = Vec::new();
-        for (i, &p) in pieces.iter().enumerate() {
+        for &p in &pieces {
             let own = match (engine, &set) {
                 (Engine::Rd, Some(set)) => {
                     let o = wangfab::tiling::MultiScaleOptions { max_types: t, ..opts.clone() };
                     let r = tile_rd(set, &map, mapping, &o, scorer.as_ref(), Aim::Pieces(p))?;
-                    Point { plan: r.plan, variants: set.variants(), price: r.lambda, carried: false }
+                    Point { budget: p, plan: r.plan, variants: set.variants(), price: r.lambda, carried: false }
                 }
                 (_, Some(set)) => {
                     let r = search_psi(set, &map, mapping, &opts, scorer.as_ref(), PsiTarget::Pieces(p));
-                    Point { plan: r.plan, variants: set.variants(), price: r.psi, carried: false }
+                    if missed_by_psi(&r, Some(PsiTarget::Pieces(p)), opts.objective).is_err() {
+                        println!("{p:>14}: the psi pipeline reaches no fewer than {} pieces; budget left out", r.plan.stats.pieces["total"]);
+                        continue;
+                    }
+                    Point { budget: p, plan: r.plan, variants: set.variants(), price: r.psi, carried: false }
                 }
                 (_, None) => {
                     let budget = (t.unwrap_or(usize::MAX), p);
                     let a = allocate(&params, &map, mapping, &opts, scorer.as_ref(), budget, generator)?;
-                    Point { plan: a.tiled.plan, variants: a.variants, price: a.tiled.psi, carried: false }
+                    Point { budget: p, plan: a.tiled.plan, variants: a.variants, price: a.tiled.psi, carried: false }
                 }
             };
             // The best of this budget's own tiling, the one of the next smaller piece budget and
             // the one of the next smaller type budget: each meets this budget too.
             let mut best = own;
-            for other in [row.last(), below[i].as_ref()].into_iter().flatten() {
+            for other in [row.last(), below.iter().find(|b| b.budget == p)].into_iter().flatten() {
                 let meets =
                     other.plan.stats.pieces["total"] <= p && t.is_none_or(|t| other.plan.stats.types["total"] <= t);
                 if meets && error(&other.plan) < error(&best.plan) {
-                    best = Point { plan: other.plan.clone(), carried: true, ..*other };
+                    best = Point { budget: p, plan: other.plan.clone(), carried: true, ..*other };
                 }
             }
             let s = &best.plan.stats;
@@ -125,7 +131,8 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
             })
             .collect();
         let mut points = Vec::new();
-        for ((r, &on_front), &p) in row.iter().zip(&front).zip(&pieces) {
+        for (r, &on_front) in row.iter().zip(&front) {
+            let p = r.budget;
             let s = &r.plan.stats;
             let of = |k: &str| s.types.get(k).copied().unwrap_or(0);
             csv.push_str(&format!(
@@ -149,7 +156,7 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
         points.sort_by_key(|p| p.0);
         points.dedup_by_key(|p| p.0);
         curves.push(ParetoCurve { types: t, points });
-        below = row.into_iter().map(Some).collect();
+        below = row;
     }
     let label = match opts.objective {
         Objective::Cell => "mean error",
