@@ -89,7 +89,11 @@ pub fn variants_for(types: usize) -> usize {
 
 /// The psi pipeline's search returns its closest tiling when no psi meets the aim: an error then,
 /// never a plan that looks like an answer.
-pub fn missed_by_psi(tiled: &Tiled, target: Option<PsiTarget>, objective: wangfab::tiling::Objective) -> anyhow::Result<()> {
+pub fn missed_by_psi(
+    tiled: &Tiled,
+    target: Option<PsiTarget>,
+    objective: wangfab::tiling::Objective,
+) -> anyhow::Result<()> {
     let s = &tiled.plan.stats;
     match target {
         Some(PsiTarget::Pieces(n)) if s.pieces["total"] > n => anyhow::bail!(

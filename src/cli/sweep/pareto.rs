@@ -85,7 +85,10 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
                 (_, Some(set)) => {
                     let r = search_psi(set, &map, mapping, &opts, scorer.as_ref(), PsiTarget::Pieces(p));
                     if missed_by_psi(&r, Some(PsiTarget::Pieces(p)), opts.objective).is_err() {
-                        println!("{p:>14}: the psi pipeline reaches no fewer than {} pieces; budget left out", r.plan.stats.pieces["total"]);
+                        println!(
+                            "{p:>14}: the psi pipeline reaches no fewer than {} pieces; budget left out",
+                            r.plan.stats.pieces["total"]
+                        );
                         continue;
                     }
                     Point { budget: p, plan: r.plan, variants: set.variants(), price: r.psi, carried: false }
