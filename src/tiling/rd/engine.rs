@@ -277,8 +277,10 @@ impl Engine<'_> {
                 edges.v[(y + j) * (pad.cols + 1) + x] = e.west[j];
                 edges.v[(y + j) * (pad.cols + 1) + x + k] = e.east[j];
             }
-            if k > 1 {
-                let piece = Piece { x, y, k, tile: index[p.type_id.as_str()], rotation: p.rotation };
+            // A piece whose tile is not in the set (none should be) leaves its cells elementary:
+            // any edge colouring is a valid elementary tiling.
+            if let (true, Some(&tile)) = (k > 1, index.get(p.type_id.as_str())) {
+                let piece = Piece { x, y, k, tile, rotation: p.rotation };
                 s.pieces[(y / pad.block) * across + x / pad.block].push(piece);
                 for r in y..y + k {
                     s.large[r * pad.cols + x..][..k].fill(true);
