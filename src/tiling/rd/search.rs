@@ -109,49 +109,16 @@ pub fn tile_rd(
         }
         Aim::Pieces(p) => {
             let fits = |e: &Engine, s: &State| s.pieces_count(e.pad) <= p;
-            let (l1, s1) = search
-                .bisect(&base, &start, &fits, Direction::Down, (LAMBDA_MIN, LAMBDA_MAX), STEPS)
-                .ok_or_else(|| search.missed_pieces(p, p_min))?;
-            let (engine, s, dynamic) = search.with_dynamic(base, s1, l1);
-            // The type budget chooses the tiles; the search descends from the warm start again.
-            let (engine, _, mu) = search.within_types(engine, s, l1);
-            let l1 = l1 as f64;
-            let (l, s) = search
-                .bisect(
-                    &engine,
-                    &start,
-                    &fits,
-                    Direction::Down,
-                    ((l1 / 4.0).max(LAMBDA_MIN), (l1 * 4.0).min(LAMBDA_MAX)),
-                    REFINE_STEPS,
-                )
-                .or_else(|| search.bisect(&engine, &start, &fits, Direction::Down, (l1 * 4.0, LAMBDA_MAX), STEPS))
-                .ok_or_else(|| search.missed_pieces(p, p_min))?;
+            let (engine, s, l, mu, dynamic) =
+                search.budgeted(base, &start, &fits, Direction::Down).ok_or_else(|| search.missed_pieces(p, p_min))?;
             let (l, s) = search.polish(&engine, (l, s), &fits);
             (engine, s, l, mu, dynamic)
         }
         Aim::Error(bound) => {
             let fits = |e: &Engine, s: &State| search.error_of(e, s) <= bound;
-            let miss =
-                || Error::Budget(format!("no tiling found reaches error {bound}: the elementary tiles alone miss it"));
-            let (l1, s1) =
-                search.bisect(&base, &start, &fits, Direction::Up, (LAMBDA_MIN, LAMBDA_MAX), STEPS).ok_or_else(miss)?;
-            let (engine, s, dynamic) = search.with_dynamic(base, s1, l1);
-            // The type budget chooses the tiles; the search descends from the warm start again.
-            let (engine, _, mu) = search.within_types(engine, s, l1);
-            let l1 = l1 as f64;
-            let (l, s) = search
-                .bisect(
-                    &engine,
-                    &start,
-                    &fits,
-                    Direction::Up,
-                    ((l1 / 4.0).max(LAMBDA_MIN), (l1 * 4.0).min(LAMBDA_MAX)),
-                    REFINE_STEPS,
-                )
-                .or_else(|| search.bisect(&engine, &start, &fits, Direction::Up, (LAMBDA_MIN, l1 / 4.0), STEPS))
-                .ok_or_else(miss)?;
-            (engine, s, l, mu, dynamic)
+            search.budgeted(base, &start, &fits, Direction::Up).ok_or_else(|| {
+                Error::Budget(format!("no tiling found reaches error {bound}: the elementary tiles alone miss it"))
+            })?
         }
     };
     let plan = engine.plan(&state, map, mapping, opts.objective, opts.sigma);
@@ -236,6 +203,32 @@ impl Search<'_> {
             }
         }
         Some((best.0, best.2))
+    }
+
+    /// The search for the aim `fits`: lambda bisected over the whole range with the warm start's
+    /// tiles; dynamic tiles generated and the type budget met at the lambda found; then lambda
+    /// bisected again with those tiles within a factor of 4 of it (else beyond, on the easy side),
+    /// from the same warm start. Returns (engine, state, lambda, mu, dynamic types).
+    fn budgeted<'p>(
+        &self,
+        base: Engine<'p>,
+        start: &State,
+        fits: &dyn Fn(&Engine, &State) -> bool,
+        direction: Direction,
+    ) -> Option<(Engine<'p>, State, f32, Option<f64>, usize)> {
+        let (l1, s1) = self.bisect(&base, start, fits, direction, (LAMBDA_MIN, LAMBDA_MAX), STEPS)?;
+        let (engine, s, dynamic) = self.with_dynamic(base, s1, l1);
+        let (engine, _, mu) = self.within_types(engine, s, l1);
+        let l1 = l1 as f64;
+        let near = ((l1 / 4.0).max(LAMBDA_MIN), (l1 * 4.0).min(LAMBDA_MAX));
+        let far = match direction {
+            Direction::Down => (l1 * 4.0, LAMBDA_MAX),
+            Direction::Up => (LAMBDA_MIN, l1 / 4.0),
+        };
+        let (l, s) = self
+            .bisect(&engine, start, fits, direction, near, REFINE_STEPS)
+            .or_else(|| self.bisect(&engine, start, fits, direction, far, STEPS))?;
+        Some((engine, s, l, mu, dynamic))
     }
 
     /// Spends what a piece budget leaves: descents at slightly lower prices from the tiling found,
