@@ -16,7 +16,7 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use serde_json::Value;
 
-use common::data;
+use common::{crc32, data};
 use wangfab::brick::io::read_board;
 use wangfab::density::{LoadOptions, load_field};
 use wangfab::export::render_cells;
@@ -96,17 +96,6 @@ fn bases() -> &'static Bases {
             board: read(out.join("smiley-mask.bricks.json")),
         }
     })
-}
-
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
-        }
-    }
-    !crc
 }
 
 fn png_chunk(kind: &[u8], body: &[u8]) -> Vec<u8> {

@@ -71,3 +71,15 @@ pub fn components(mask: &[bool], size: usize) -> (usize, usize) {
     }
     (count, touching)
 }
+
+/// CRC-32 (PNG chunks), for hand-made test images.
+pub fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+        }
+    }
+    !crc
+}
