@@ -30,7 +30,10 @@ fn geometries() -> impl Strategy<Value = Vec<TileGeometry>> {
 }
 
 /// Compares the GPU counts with the CPU twin's (`slack` samples per tile at most) and, when
-/// `area` is set, the total with the exact area (0.5%).
+/// `area` is set, the total with the exact area. Point sampling moves each span end by at most
+/// half a pixel and each row by at most half a row, so the count is within half a pixel times the
+/// outline's L1 perimeter of the area; on random tiles the error reaches a quarter of that bound
+/// (4000 geometries at 256 samples), and a relative bound such as 0.5% fails on thin rings.
 fn check(gpu: &GpuRasterizer, geoms: &[TileGeometry], samples: usize, k: usize, slack: u32, area: bool) {
     let outlines: Vec<Outline> = geoms.iter().map(|g| g.outline()).collect();
     let on_gpu = gpu.coverage(&outlines, samples, k).expect("GPU coverage");
@@ -42,8 +45,14 @@ fn check(gpu: &GpuRasterizer, geoms: &[TileGeometry], samples: usize, k: usize, 
         assert!(apart <= slack, "tile {t}: {apart} samples apart from the CPU raster ({g:?})");
         let exact = g.density();
         let fraction = a.iter().sum::<u32>() as f64 / (samples * samples) as f64;
+        let outline = &outlines[t];
+        let l1: f64 = outline
+            .rings()
+            .map(|r| (0..r.len()).map(|i| (r[(i + 1) % r.len()] - r[i]).abs().element_sum()).sum::<f64>())
+            .sum();
+        let bound = l1 / (2.0 * samples as f64);
         if area {
-            assert!((fraction - exact).abs() <= 0.005 * exact, "tile {t}: coverage {fraction} vs area {exact} ({g:?})");
+            assert!((fraction - exact).abs() <= bound, "tile {t}: coverage {fraction} vs area {exact}, bound {bound} ({g:?})");
         }
     }
 }
