@@ -5,13 +5,14 @@
 //! only the CPU paths run.
 
 use std::hint::black_box;
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use wangfab::export::{CellTiles, CpuHalftone, Staged, line_bytes};
 use wangfab::gpu::{
-    Coverage, CpuCoverage, DeviceChoice, GpuContext, GpuHalftone, GpuRasterizer, GpuScorer, StripSource,
-    write_halftone_on,
+    Coverage, CpuCoverage, CpuReason, GpuContext, GpuHalftone, GpuRasterizer, GpuScorer, Place, StripSource,
+    write_halftone,
 };
 use wangfab::matching::{Candidates, CpuScorer, QuantisedMap, ScoreParams, Scorer};
 use wangfab::tile::{Outline, Shape, TileGeometry};
@@ -36,23 +37,25 @@ fn geometries(n: usize) -> Vec<TileGeometry> {
         .collect()
 }
 
-fn device() -> Option<&'static GpuContext> {
-    match GpuContext::get() {
+fn device() -> Option<Arc<GpuContext>> {
+    static GPU: OnceLock<Option<Arc<GpuContext>>> = OnceLock::new();
+    GPU.get_or_init(|| match GpuContext::request() {
         Ok(gpu) => {
             println!("GPU: {}", gpu.describe());
-            Some(gpu)
+            Some(Arc::new(gpu))
         }
         Err(e) => {
             println!("no GPU, CPU paths only: {e}");
             None
         }
-    }
+    })
+    .clone()
 }
 
 /// Candidates per configuration: 192 (48 types x 4 rotations), fewer where the map has so many
 /// superpixels that an iteration would pass 2^25 evaluations (at least 8).
 fn matching(c: &mut Criterion) {
-    let gpu = device().and_then(|_| GpuScorer::new().ok());
+    let gpu = device().map(GpuScorer::new);
     let mut g = c.benchmark_group("matching");
     g.sample_size(10).warm_up_time(Duration::from_millis(500));
     let params = ScoreParams { keep: 8, ..ScoreParams::default() };
@@ -88,7 +91,7 @@ fn rasterisation(c: &mut Criterion) {
     g.sample_size(10).warm_up_time(Duration::from_millis(500));
     g.throughput(Throughput::Elements(outlines.len() as u64));
     g.bench_function("cpu", |b| b.iter(|| CpuCoverage.coverage(&outlines, 256, 4).unwrap()));
-    if let Ok(r) = GpuRasterizer::new() {
+    if let Some(r) = device().map(GpuRasterizer::new) {
         g.bench_function("gpu", |b| b.iter(|| r.coverage(&outlines, 256, 4).unwrap()));
     }
     g.finish();
@@ -118,20 +121,22 @@ fn render(c: &mut Criterion) {
     let tiles = CellTiles { cols, rows, geometries, cells };
     // Peak host memory of whole PNG writes, each measured from a reset high-water mark.
     let dir = std::env::temp_dir();
-    for choice in [DeviceChoice::Cpu, DeviceChoice::Gpu] {
+    let places = [Some(Place::Cpu(CpuReason::Chosen)), device().map(Place::Gpu)];
+    for place in places.iter().flatten() {
         peak_rss_mib(true);
         let before = peak_rss_mib(false);
         let dest = dir.join(format!("wangfab-bench-{}.png", std::process::id()));
         let t = std::time::Instant::now();
         let mut staged = Staged::new();
-        match write_halftone_on(choice, &tiles, px, &dest, &mut staged) {
-            Ok(line) => println!(
-                "{line}: 12800 x 15360 PNG in {:.2} s, peak RSS {:.0} MiB (from {:.0} MiB before)",
+        match write_halftone(place, &tiles, px, &dest, &mut staged) {
+            Ok(()) => println!(
+                "halftone on {}: 12800 x 15360 PNG in {:.2} s, peak RSS {:.0} MiB (from {:.0} MiB before)",
+                place.name(),
                 t.elapsed().as_secs_f64(),
                 peak_rss_mib(false).unwrap_or(f64::NAN),
                 before.unwrap_or(f64::NAN)
             ),
-            Err(e) => println!("{choice:?} render: {e}"),
+            Err(e) => println!("{} render: {e}", place.name()),
         }
         drop(staged);
     }
@@ -148,11 +153,11 @@ fn render(c: &mut Criterion) {
             black_box(&out);
         })
     });
-    if GpuHalftone::new(&tiles, px).is_ok() {
+    if let Some(gpu) = device() {
         // A fresh renderer per iteration: one keeps its last batch of strips.
         g.bench_function("gpu strips", |b| {
             b.iter(|| {
-                let mut gpu = GpuHalftone::new(&tiles, px).unwrap();
+                let mut gpu = GpuHalftone::new(gpu.clone(), &tiles, px).unwrap();
                 for r in 0..rows {
                     gpu.strip(r, &mut out).unwrap();
                 }

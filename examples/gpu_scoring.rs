@@ -4,9 +4,10 @@
 //!
 //! `cargo run --release --example gpu_scoring -- [cells per side] [k] [candidates]`
 
+use std::sync::Arc;
 use std::time::Instant;
 
-use wangfab::gpu::GpuScorer;
+use wangfab::gpu::{GpuContext, GpuScorer};
 use wangfab::matching::error::{error_scale, quantise};
 use wangfab::matching::{Candidates, CpuScorer, QuantisedMap, ScoreParams, Scorer};
 
@@ -35,8 +36,9 @@ fn main() {
     let cpu_s = t.elapsed().as_secs_f64();
     println!("{}: {:.3} s, {:.3e} evaluations/s", CpuScorer.name(), cpu_s, pairs as f64 / cpu_s);
 
-    match GpuScorer::new() {
-        Ok(gpu) => {
+    match GpuContext::request() {
+        Ok(context) => {
+            let gpu = GpuScorer::new(Arc::new(context));
             let t = Instant::now();
             let ranking = gpu.try_rank(&map, &cands, &params).expect("GPU ranking");
             let gpu_s = t.elapsed().as_secs_f64();

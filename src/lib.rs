@@ -43,4 +43,7 @@ pub enum Error {
     /// A budget (pieces, types, error) that no tiling found meets; says the least that can be met.
     #[error("{0}")]
     Budget(String),
+    /// The GPU path failed (no adapter, a device error, a request beyond its limits).
+    #[error(transparent)]
+    Gpu(#[from] gpu::GpuError),
 }

@@ -4,10 +4,20 @@
 
 mod gpu_common;
 
+use std::process::ExitCode;
+use std::sync::Arc;
+
 use gpu_common::{Mix, gpu};
 use proptest::prelude::*;
-use wangfab::gpu::{Coverage, CpuCoverage, GpuRasterizer};
+use wangfab::gpu::{Coverage, CpuCoverage, GpuContext, GpuRasterizer};
 use wangfab::tile::{Outline, Shape, TileGeometry};
+
+fn main() -> ExitCode {
+    gpu_common::run(vec![
+        ("gpu_coverage_matches_the_cpu_raster_and_the_area", |_| gpu_coverage_matches_the_cpu_raster_and_the_area()),
+        ("seventy_thousand_tiles_in_chunks", seventy_thousand_tiles_in_chunks),
+    ])
+}
 
 /// A fabricable geometry from four uniform draws and a rule.
 fn geometry(w: [f64; 4], exponent: f64, ring: bool, hole: f64) -> TileGeometry {
@@ -52,23 +62,23 @@ fn check(gpu: &GpuRasterizer, geoms: &[TileGeometry], samples: usize, k: usize, 
             .sum();
         let bound = l1 / (2.0 * samples as f64);
         if area {
-            assert!((fraction - exact).abs() <= bound, "tile {t}: coverage {fraction} vs area {exact}, bound {bound} ({g:?})");
+            assert!(
+                (fraction - exact).abs() <= bound,
+                "tile {t}: coverage {fraction} vs area {exact}, bound {bound} ({g:?})"
+            );
         }
     }
 }
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(16))]
-    #[test]
     fn gpu_coverage_matches_the_cpu_raster_and_the_area(geoms in geometries(), k in prop_oneof![Just(1usize), Just(2), Just(4), Just(8)]) {
-        let Some(_) = gpu() else { return Ok(()) };
-        check(&GpuRasterizer::new().unwrap(), &geoms, 256, k, 16, true);
+        let gpu = gpu().expect("the tests' device");
+        check(&GpuRasterizer::new(gpu.clone()), &geoms, 256, k, 16, true);
     }
 }
 
-#[test]
-fn seventy_thousand_tiles_in_chunks() {
-    let Some(_) = gpu() else { return };
+fn seventy_thousand_tiles_in_chunks(gpu: &Arc<GpuContext>) {
     // 70000 workgroups, and about 200 MiB of segments: two bindings on lavapipe.
     let mut mix = Mix(5);
     let mut u = || (mix.draw() >> 11) as f64 / (1u64 << 53) as f64;
@@ -76,5 +86,5 @@ fn seventy_thousand_tiles_in_chunks() {
         (0..70_000).map(|_| geometry([u(), u(), u(), u()], 1.5 + 4.0 * u(), u() < 0.5, u())).collect();
     // At 32 samples a tile's count may be off the exact area by more than 0.5%: compare with the
     // CPU raster only.
-    check(&GpuRasterizer::new().unwrap(), &geoms, 32, 2, 4, false);
+    check(&GpuRasterizer::new(gpu.clone()), &geoms, 32, 2, 4, false);
 }

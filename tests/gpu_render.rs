@@ -4,11 +4,23 @@
 
 mod gpu_common;
 
+use std::process::ExitCode;
+use std::sync::Arc;
+
 use gpu_common::{Mix, gpu};
 use proptest::prelude::*;
 use wangfab::export::{CellTiles, CpuHalftone, Staged, line_bytes};
-use wangfab::gpu::{DeviceChoice, GpuHalftone, StripSource, write_halftone_on};
+use wangfab::gpu::{CpuReason, GpuContext, GpuHalftone, Place, StripSource, write_halftone};
 use wangfab::tile::{Shape, TileGeometry};
+
+fn main() -> ExitCode {
+    gpu_common::run(vec![
+        ("gpu_strips_equal_cpu_strips", |_| gpu_strips_equal_cpu_strips()),
+        ("strips_split_into_dispatches", strips_split_into_dispatches),
+        ("batches_of_more_than_65535_workgroups", batches_of_more_than_65535_workgroups),
+        ("the_png_is_the_same_on_both_devices", the_png_is_the_same_on_both_devices),
+    ])
+}
 
 fn tiles(cols: usize, rows: usize, types: usize, seed: u64) -> CellTiles {
     let mut mix = Mix(seed);
@@ -41,7 +53,6 @@ fn assert_same_strips(tiles: &CellTiles, px: usize, gpu: &mut GpuHalftone) {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
-    #[test]
     fn gpu_strips_equal_cpu_strips(
         cols in 1usize..12,
         rows in 1usize..6,
@@ -50,43 +61,36 @@ proptest! {
         limit in prop_oneof![Just(u64::MAX), 64u64..4096],
         seed in any::<u64>(),
     ) {
-        let Some(_) = gpu() else { return Ok(()) };
+        let gpu = gpu().expect("the tests' device");
         let t = tiles(cols, rows, types, seed);
         // A limit below a line or the runs table is refused; otherwise it only splits strips
         // into dispatches.
-        match GpuHalftone::with_limit(&t, px, limit) {
+        match GpuHalftone::with_limit(gpu.clone(), &t, px, limit) {
             Ok(mut g) => assert_same_strips(&t, px, &mut g),
             Err(e) => prop_assert!(limit != u64::MAX && e.to_string().contains("exceed"), "{e}"),
         }
     }
 }
 
-#[test]
-fn strips_split_into_dispatches() {
-    let Some(_) = gpu() else { return };
+fn strips_split_into_dispatches(gpu: &Arc<GpuContext>) {
     // 320-byte lines, 4 KiB buffers: 12 lines per dispatch, 6 dispatches per strip.
     let t = tiles(40, 3, 1, 4);
-    assert_same_strips(&t, 64, &mut GpuHalftone::with_limit(&t, 64, 4096).unwrap());
+    assert_same_strips(&t, 64, &mut GpuHalftone::with_limit(gpu.clone(), &t, 64, 4096).unwrap());
 }
 
-#[test]
-fn batches_of_more_than_65535_workgroups() {
-    let Some(_) = gpu() else { return };
+fn batches_of_more_than_65535_workgroups(gpu: &Arc<GpuContext>) {
     // 200 x 50 cells at 128 px: one batch of 20 MB, 80000 workgroups of 256 bytes.
     let t = tiles(200, 50, 8, 3);
-    assert_same_strips(&t, 128, &mut GpuHalftone::new(&t, 128).unwrap());
+    assert_same_strips(&t, 128, &mut GpuHalftone::new(gpu.clone(), &t, 128).unwrap());
 }
 
-#[test]
-fn the_png_is_the_same_on_both_devices() {
-    let Some(_) = gpu() else { return };
+fn the_png_is_the_same_on_both_devices(gpu: &Arc<GpuContext>) {
     let dir = tempfile::tempdir().unwrap();
     let t = tiles(13, 7, 5, 9);
     let (on_gpu, on_cpu) = (dir.path().join("gpu.png"), dir.path().join("cpu.png"));
     let mut staged = Staged::new();
-    let line = write_halftone_on(DeviceChoice::Gpu, &t, 37, &on_gpu, &mut staged).unwrap();
-    assert!(line.starts_with("halftone on "), "{line}");
-    write_halftone_on(DeviceChoice::Cpu, &t, 37, &on_cpu, &mut staged).unwrap();
+    write_halftone(&Place::Gpu(gpu.clone()), &t, 37, &on_gpu, &mut staged).unwrap();
+    write_halftone(&Place::Cpu(CpuReason::Chosen), &t, 37, &on_cpu, &mut staged).unwrap();
     staged.commit().unwrap();
     assert!(std::fs::read(&on_gpu).unwrap() == std::fs::read(&on_cpu).unwrap());
 }

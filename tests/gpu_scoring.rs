@@ -3,10 +3,23 @@
 
 mod gpu_common;
 
+use std::process::ExitCode;
+use std::sync::Arc;
+
 use gpu_common::{Mix, gpu};
 use proptest::prelude::*;
-use wangfab::gpu::{GpuScorer, MAX_KEEP};
+use wangfab::gpu::{GpuContext, GpuScorer, MAX_KEEP};
 use wangfab::matching::{Candidates, CpuScorer, QuantisedMap, ScoreParams, Scorer};
+
+fn main() -> ExitCode {
+    gpu_common::run(vec![
+        ("gpu_ranking_equals_cpu", |_| gpu_ranking_equals_cpu()),
+        ("long_rankings_come_from_the_full_table", long_rankings_come_from_the_full_table),
+        ("small_chunks_split_rows_and_columns", small_chunks_split_rows_and_columns),
+        ("more_than_65535_workgroup_rows", more_than_65535_workgroup_rows),
+        ("results_over_128_mib_are_split", results_over_128_mib_are_split),
+    ])
+}
 
 fn map(cols: usize, rows: usize, seed: u64) -> QuantisedMap {
     let mut mix = Mix(seed);
@@ -33,7 +46,6 @@ fn assert_same(scorer: &GpuScorer, m: &QuantisedMap, c: &Candidates, p: &ScorePa
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
-    #[test]
     fn gpu_ranking_equals_cpu(
         cols in 0usize..150,
         rows in 0usize..40,
@@ -43,44 +55,36 @@ proptest! {
         threshold in prop_oneof![Just(0.0), Just(0.04), 0.0f64..0.3],
         seed in any::<u64>(),
     ) {
-        let Some(_) = gpu() else { return Ok(()) };
+        let gpu = gpu().expect("the tests' device");
         let params = ScoreParams { gradient_threshold: threshold, keep };
-        assert_same(&GpuScorer::new().unwrap(), &map(cols, rows, seed), &candidates(k, n, seed), &params);
+        assert_same(&GpuScorer::new(gpu.clone()), &map(cols, rows, seed), &candidates(k, n, seed), &params);
     }
 }
 
-#[test]
-fn long_rankings_come_from_the_full_table() {
-    let Some(_) = gpu() else { return };
+fn long_rankings_come_from_the_full_table(gpu: &Arc<GpuContext>) {
     let params = ScoreParams { keep: MAX_KEEP + 9, ..ScoreParams::default() };
-    assert_same(&GpuScorer::new().unwrap(), &map(200, 120, 7), &candidates(4, 60, 7), &params);
+    assert_same(&GpuScorer::new(gpu.clone()), &map(200, 120, 7), &candidates(4, 60, 7), &params);
 }
 
-#[test]
-fn small_chunks_split_rows_and_columns() {
-    let Some(_) = gpu() else { return };
+fn small_chunks_split_rows_and_columns(gpu: &Arc<GpuContext>) {
     // 4 KiB chunks: dozens of rectangles, several across each row.
-    let scorer = GpuScorer::new().unwrap().with_chunk_bytes(4096);
+    let scorer = GpuScorer::new(gpu.clone()).with_chunk_bytes(4096);
     for (k, keep) in [(1, 3), (2, 16), (4, 40)] {
         let params = ScoreParams { keep, ..ScoreParams::default() };
         assert_same(&scorer, &map(300, 96, k as u64), &candidates(k, 20, 3), &params);
     }
 }
 
-#[test]
-fn more_than_65535_workgroup_rows() {
-    let Some(_) = gpu() else { return };
+fn more_than_65535_workgroup_rows(gpu: &Arc<GpuContext>) {
     // 70000 superpixel rows: more workgroups in y than one dispatch may have.
     let params = ScoreParams { keep: 2, ..ScoreParams::default() };
-    assert_same(&GpuScorer::new().unwrap(), &map(64, 70_000, 11), &candidates(1, 4, 11), &params);
+    assert_same(&GpuScorer::new(gpu.clone()), &map(64, 70_000, 11), &candidates(1, 4, 11), &params);
 }
 
-#[test]
-fn results_over_128_mib_are_split() {
-    let Some(gpu) = gpu() else { return };
+fn results_over_128_mib_are_split(gpu: &Arc<GpuContext>) {
     // 1024 x 1024 superpixels x 17 kept x 8 bytes = 136 MiB of results, over lavapipe's binding.
     let params = ScoreParams { keep: 17, ..ScoreParams::default() };
     let m = map(1024, 1024, 13);
     assert!((m.cols * m.rows * 17 * 8) as u64 > gpu.max_binding(128 << 20));
-    assert_same(&GpuScorer::new().unwrap(), &m, &candidates(1, 20, 13), &params);
+    assert_same(&GpuScorer::new(gpu.clone()), &m, &candidates(1, 20, 13), &params);
 }

@@ -6,10 +6,16 @@
 #[path = "gpu_common.rs"]
 mod gpu_common;
 
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use eframe::egui_wgpu::{RenderState, RendererOptions};
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
+use egui_kittest::wgpu::{WgpuTestRenderer, create_render_state, default_wgpu_setup};
 use egui_kittest::{Harness, SnapshotOptions};
 use wangfab::brick::{Board, Cell, Tile};
+use wangfab::gpu::{DeviceChoice, GpuContext};
 use wangfab::viewer::params::Params;
 use wangfab::viewer::source::Source;
 use wangfab::viewer::views::{Layout, View};
@@ -17,21 +23,61 @@ use wangfab::viewer::{Mode, Viewer, ViewerOptions};
 
 const SAMPLE: &str = "tests/data/coins.png";
 
-fn viewer(cols: usize) -> Viewer {
-    let params = Params { cols, ..Params::default() };
-    let mut v = Viewer::new(ViewerOptions { path: Some(SAMPLE.into()), params, ..Default::default() });
+fn main() -> ExitCode {
+    gpu_common::run(vec![
+        ("snapshots_of_the_views", snapshots_of_the_views),
+        ("moving_psi_changes_the_statistics_and_the_image", moving_psi_changes_the_statistics_and_the_image),
+        ("typing_the_columns_retiles_at_that_size", typing_the_columns_retiles_at_that_size),
+        ("view_buttons_toggle_the_view", view_buttons_toggle_the_view),
+        (
+            "hovering_a_tile_shows_its_type_size_rotation_and_error",
+            hovering_a_tile_shows_its_type_size_rotation_and_error,
+        ),
+        ("brick_mode_reports_an_unsolvable_board_and_its_cell", brick_mode_reports_an_unsolvable_board_and_its_cell),
+        ("painting_a_hole_makes_the_board_solvable", painting_a_hole_makes_the_board_solvable),
+        ("a_bad_file_is_a_status_line_not_a_panic", a_bad_file_is_a_status_line_not_a_panic),
+        (
+            "the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does",
+            the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does,
+        ),
+    ])
+}
+
+/// A window's render state of its own (egui_kittest's renderer: lavapipe in CI), whose device the
+/// viewer's compute kernels share, as `wangfab view` shares eframe's.
+fn window() -> RenderState {
+    create_render_state(default_wgpu_setup(), RendererOptions::PREDICTABLE)
+}
+
+/// Viewer options on the window's device.
+fn on(window: &RenderState) -> ViewerOptions {
+    let gpu = GpuContext::new(window.device.clone(), window.queue.clone(), window.adapter.get_info());
+    ViewerOptions { gpu: Some(Arc::new(gpu)), ..Default::default() }
+}
+
+/// The viewer on the sample at `cols` columns, its tiling done.
+fn viewer_with(window: &RenderState, params: Params) -> Viewer {
+    let mut v = Viewer::new(ViewerOptions { path: Some(SAMPLE.into()), params, ..on(window) });
     v.wait_for_tiling();
     v.wait_for_sweep();
     v
 }
 
-/// A harness over `viewer`, or None without a GPU adapter outside CI (a failure in CI).
-fn harness(viewer: Viewer) -> Option<Harness<'static, Viewer>> {
-    gpu_common::gpu()?;
-    let mut h =
-        Harness::builder().with_size([1100.0, 720.0]).wgpu().build_ui_state(|ui, v: &mut Viewer| v.ui(ui), viewer);
+/// A harness over the viewer on the sample at `cols` columns.
+fn sample(cols: usize) -> Harness<'static, Viewer> {
+    let window = window();
+    let v = viewer_with(&window, Params { cols, ..Params::default() });
+    harness(window, v)
+}
+
+/// A harness drawing `viewer` with `window`'s renderer.
+fn harness(window: RenderState, viewer: Viewer) -> Harness<'static, Viewer> {
+    let mut h = Harness::builder()
+        .with_size([1100.0, 720.0])
+        .renderer(WgpuTestRenderer::from_render_state(window))
+        .build_ui_state(|ui, v: &mut Viewer| v.ui(ui), viewer);
     h.run();
-    Some(h)
+    h
 }
 
 /// Lets the window take the tiling that a change posted.
@@ -57,9 +103,8 @@ fn canvas_centre(h: &Harness<'static, Viewer>) -> egui::Pos2 {
     egui::pos2(halftone.min.x + 300.0, halftone.max.y + 250.0)
 }
 
-#[test]
-fn snapshots_of_the_views() {
-    let Some(mut h) = harness(viewer(24)) else { return };
+fn snapshots_of_the_views(_: &Arc<GpuContext>) {
+    let mut h = sample(24);
     snapshot(&mut h, "viewer_halftone");
     for (label, name) in [("Target", "viewer_target"), ("Placement", "viewer_placement"), ("Error", "viewer_error")] {
         h.get_by_label(label).click();
@@ -76,9 +121,8 @@ fn snapshots_of_the_views() {
     snapshot(&mut h, "viewer_split");
 }
 
-#[test]
-fn moving_psi_changes_the_statistics_and_the_image() {
-    let Some(mut h) = harness(viewer(32)) else { return };
+fn moving_psi_changes_the_statistics_and_the_image(_: &Arc<GpuContext>) {
+    let mut h = sample(32);
     let before = h.state().scene.as_ref().map(|s| s.plan.stats.clone()).unwrap();
     let image_before = h.render().unwrap();
     h.get_by_role_and_label(Role::Slider, "psi").set_value_accesskit(0.3);
@@ -92,9 +136,8 @@ fn moving_psi_changes_the_statistics_and_the_image() {
     assert!(h.query_by_label(&pieces).is_some(), "the statistics panel shows {pieces} pieces");
 }
 
-#[test]
-fn typing_the_columns_retiles_at_that_size() {
-    let Some(mut h) = harness(viewer(24)) else { return };
+fn typing_the_columns_retiles_at_that_size(_: &Arc<GpuContext>) {
+    let mut h = sample(24);
     let cols = h.get_by_label("columns");
     cols.focus();
     h.run();
@@ -108,9 +151,8 @@ fn typing_the_columns_retiles_at_that_size() {
     assert!(h.query_by_label("40 x 32 cells").is_some());
 }
 
-#[test]
-fn view_buttons_toggle_the_view() {
-    let Some(mut h) = harness(viewer(16)) else { return };
+fn view_buttons_toggle_the_view(_: &Arc<GpuContext>) {
+    let mut h = sample(16);
     for v in [View::Target, View::Placement, View::Error, View::Halftone] {
         h.get_by_label(v.name()).click();
         h.run();
@@ -119,9 +161,8 @@ fn view_buttons_toggle_the_view() {
     }
 }
 
-#[test]
-fn hovering_a_tile_shows_its_type_size_rotation_and_error() {
-    let Some(mut h) = harness(viewer(16)) else { return };
+fn hovering_a_tile_shows_its_type_size_rotation_and_error(_: &Arc<GpuContext>) {
+    let mut h = sample(16);
     let at = canvas_centre(&h);
     h.hover_at(at);
     h.run();
@@ -148,22 +189,22 @@ fn unsolvable_board() -> Board {
     Board::new(3, 3, 3, false, &cells, Vec::new()).unwrap()
 }
 
-#[test]
-fn brick_mode_reports_an_unsolvable_board_and_its_cell() {
-    let mut v = Viewer::new(ViewerOptions::default());
+fn brick_mode_reports_an_unsolvable_board_and_its_cell(_: &Arc<GpuContext>) {
+    let window = window();
+    let mut v = Viewer::new(on(&window));
     v.open_source(Source::Board(unsolvable_board()));
     assert_eq!(v.mode, Mode::Brick);
-    let Some(mut h) = harness(v) else { return };
+    let mut h = harness(window, v);
     assert!(h.query_by_label_contains("no tiling exists").is_some(), "the panel says so");
     assert!(h.state().brick.status().contains("cell (1, 1)"), "{}", h.state().brick.status());
     snapshot(&mut h, "viewer_brick_unsolvable");
 }
 
-#[test]
-fn painting_a_hole_makes_the_board_solvable() {
-    let mut v = Viewer::new(ViewerOptions::default());
+fn painting_a_hole_makes_the_board_solvable(_: &Arc<GpuContext>) {
+    let window = window();
+    let mut v = Viewer::new(on(&window));
     v.open_source(Source::Board(unsolvable_board()));
-    let Some(mut h) = harness(v) else { return };
+    let mut h = harness(window, v);
     h.get_by_label("hole").click();
     h.run();
     // A click on the middle cell of the 3 x 3 board.
@@ -188,16 +229,36 @@ fn painting_a_hole_makes_the_board_solvable() {
     assert!(h.state().brick.status().starts_with("tiled"), "{}", h.state().brick.status());
 }
 
-#[test]
-fn a_bad_file_is_a_status_line_not_a_panic() {
+fn a_bad_file_is_a_status_line_not_a_panic(_: &Arc<GpuContext>) {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("broken.png");
     std::fs::write(&bad, b"not an image").unwrap();
-    let mut v = Viewer::new(ViewerOptions::default());
+    let window = window();
+    let mut v = Viewer::new(on(&window));
     v.open_path(&bad);
     assert!(v.status.contains("broken.png"), "{}", v.status);
     assert!(v.scene.is_none());
-    let Some(mut h) = harness(v) else { return };
+    let mut h = harness(window, v);
     h.run();
     assert!(h.query_by_label_contains("broken.png").is_some());
+}
+
+/// Matching on the GPU runs on the device the window draws with, and the plan is the CPU's.
+fn the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does(_: &Arc<GpuContext>) {
+    let window = window();
+    let name = window.adapter.get_info().name;
+    let plan = |device| {
+        let v = viewer_with(&window, Params { cols: 24, device, ..Params::default() });
+        let line = v.device.clone();
+        (v.scene.expect("a tiling").plan.to_json(), line)
+    };
+    let (on_gpu, line) = plan(DeviceChoice::Gpu);
+    assert!(line.contains(&name), "{line} names {name}");
+    let (on_cpu, line) = plan(DeviceChoice::Cpu);
+    assert!(line.contains("CPU"), "{line}");
+    assert!(on_gpu == on_cpu, "the plans differ");
+    // The window still draws with its device after the kernels ran on it.
+    let v = viewer_with(&window, Params { cols: 16, ..Params::default() });
+    let mut h = harness(window, v);
+    h.render().expect("a frame");
 }

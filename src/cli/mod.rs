@@ -1,6 +1,7 @@
 //! Subcommands. Each `run` returns the exit code; an `Err` is printed as one line and exits 2.
 
 mod brick;
+mod device;
 mod export;
 mod memory;
 mod multiscale;

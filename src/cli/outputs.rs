@@ -4,9 +4,10 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use super::device::DeviceArg;
 use super::stages::{format_times, stage};
 use wangfab::export::{Staged, render_cells, write_error_map, write_placement_map};
-use wangfab::gpu::{DeviceChoice, write_halftone_on};
+use wangfab::gpu::write_halftone;
 use wangfab::plan::Plan;
 
 /// Default pixels per cell of the halftone.
@@ -35,7 +36,7 @@ pub fn write_outputs(
     out: &Path,
     px: usize,
     write_plan: bool,
-    device: DeviceChoice,
+    device: DeviceArg,
     times: &mut Vec<(&'static str, Duration)>,
     staged: &mut Staged,
 ) -> anyhow::Result<Vec<PathBuf>> {
@@ -47,8 +48,9 @@ pub fn write_outputs(
         written.push(p);
     }
     let halftone = out.join("halftone.png");
-    let renderer = stage(times, "render", || write_halftone_on(device, &tiles, px, &halftone, staged))?;
-    println!("wangfab: {renderer}");
+    let place = super::device::place(device)?;
+    stage(times, "render", || write_halftone(&place, &tiles, px, &halftone, staged))?;
+    println!("wangfab: {}", super::device::line("halftone", "CPU", &place));
     let placement = out.join("placement.png");
     let error = out.join("error.png");
     write_placement_map(plan, &placement, staged)?;

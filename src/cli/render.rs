@@ -5,10 +5,10 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
+use super::device::DeviceArg;
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use wangfab::export::Staged;
-use wangfab::gpu::DeviceChoice;
 use wangfab::plan::{Plan, validate};
 
 #[derive(clap::Args)]
@@ -22,8 +22,8 @@ pub struct RenderArgs {
     #[arg(long)]
     pub px: Option<usize>,
     /// Where the halftone is rendered.
-    #[arg(long, value_enum, default_value_t = DeviceChoice::Auto)]
-    pub device: DeviceChoice,
+    #[arg(long, value_enum, default_value_t = DeviceArg::Auto)]
+    pub device: DeviceArg,
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {

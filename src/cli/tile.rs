@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
+use super::device::DeviceArg;
 use super::export::{ExportOpts, print_report, stage_export};
 use super::memory::MemoryOpts;
 use super::multiscale::{Engine, MultiScaleArgs};
@@ -14,7 +15,6 @@ use super::stages::stage;
 use super::tileset::TileSetOpts;
 use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
 use wangfab::export::{Staged, check_writable};
-use wangfab::gpu::{DeviceChoice, select_scorer};
 use wangfab::limits::{check_grid, number};
 use wangfab::plan::validate;
 use wangfab::tileset::{TileSet, TileSetParams};
@@ -60,8 +60,8 @@ pub struct TileArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub target_error: Option<f64>,
     /// Where the matching kernel and the halftone renderer run.
-    #[arg(long, value_enum, default_value_t = DeviceChoice::Auto)]
-    pub device: DeviceChoice,
+    #[arg(long, value_enum, default_value_t = DeviceArg::Auto)]
+    pub device: DeviceArg,
     #[command(flatten)]
     pub multiscale: MultiScaleArgs,
     #[command(flatten)]
@@ -201,7 +201,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let map = density_map(&field, args.cols, rows, mapping);
     // Fail on an unusable output folder before any work (nothing is created until the end).
     check_writable(&args.out)?;
-    let (scorer, device_line) = select_scorer(args.device)?;
+    let (scorer, device_line) = super::device::scorer(args.device)?;
     println!("wangfab: {device_line}");
     let scorer = scorer.as_ref();
     let tiled = match source {
@@ -330,7 +330,7 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         lambda: None,
         target_pieces: None,
         target_error: None,
-        device: DeviceChoice::Auto,
+        device: DeviceArg::Auto,
         multiscale: MultiScaleArgs::default(),
         out: Path::new("out").to_path_buf(),
         px: None,

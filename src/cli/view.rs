@@ -32,6 +32,7 @@ pub fn run(args: ViewArgs) -> anyhow::Result<ExitCode> {
         log_timing: args.log_timing,
         params: Params { cols: args.cols, psi: args.psi, ..Params::default() },
         recent: Recent::default_file(),
+        gpu: None,
     };
     wangfab::viewer::run(options).map_err(|e| anyhow::anyhow!(e))?;
     Ok(ExitCode::SUCCESS)

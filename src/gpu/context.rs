@@ -1,21 +1,24 @@
-//! The one wgpu device of the process: instance, adapter, device and queue, created on first use
-//! and shared; shader modules and compute pipelines built once and cached; buffer helpers that
-//! respect the adapter's limits.
+//! The wgpu device the kernels run on: a caller's device and queue (as vello's
+//! `Renderer::new(&Device, ..)` and the wgpu examples' `execute_gpu_inner(device, queue)` take
+//! them), or one opened on the machine's most suitable adapter; shader modules and compute
+//! pipelines built once per device and cached; buffer helpers that respect the device's limits.
 
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, MutexGuard, OnceLock, mpsc};
+use std::sync::{Arc, Mutex, MutexGuard, mpsc};
 
 use wgpu::util::DeviceExt;
 
+use super::GpuError;
 use crate::Error;
 
 /// A pipeline's key: shader, entry point and its override constants.
 type PipelineKey = (&'static str, &'static str, Vec<u32>);
 
-/// The shared device. Obtain it with [`GpuContext::get`].
+/// A device and its queue, shared by every kernel built on it (wrap it in an `Arc`).
 pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
-    /// The limits the device was created with (the adapter's own, so that nothing is assumed).
+    /// The limits the device was created with (`Device::limits`): every kernel sizes its buffers
+    /// and dispatches by them.
     pub limits: wgpu::Limits,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
@@ -25,8 +28,6 @@ pub struct GpuContext {
     /// scope's errors its own.
     job: Mutex<()>,
 }
-
-static CONTEXT: OnceLock<Result<GpuContext, String>> = OnceLock::new();
 
 /// How suitable an adapter is: hardware first, lavapipe-like software last.
 fn preference(t: wgpu::DeviceType) -> u8 {
@@ -40,20 +41,32 @@ fn preference(t: wgpu::DeviceType) -> u8 {
 }
 
 impl GpuContext {
-    /// The shared context, created on the first call; `Err` says why there is no adapter.
-    pub fn get() -> Result<&'static GpuContext, Error> {
-        CONTEXT.get_or_init(|| pollster::block_on(Self::create())).as_ref().map_err(|why| Error::Param(why.clone()))
+    /// The kernels on a caller's device (a window's, a host application's): its limits are read
+    /// from the device, and its uncaptured-error handler is left as the caller set it.
+    pub fn new(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> GpuContext {
+        GpuContext {
+            info,
+            limits: device.limits(),
+            device,
+            queue,
+            modules: Mutex::default(),
+            pipelines: Mutex::default(),
+            job: Mutex::new(()),
+        }
     }
 
-    async fn create() -> Result<GpuContext, String> {
+    /// Opens a device of its own on the machine's most suitable adapter (hardware first,
+    /// software rasterisers last), with the adapter's full limits; blocks until it is open.
+    pub fn request() -> Result<GpuContext, GpuError> {
+        pollster::block_on(Self::request_async())
+    }
+
+    async fn request_async() -> Result<GpuContext, GpuError> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let mut adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
         // Stable: among equally suitable adapters the first enumerated wins.
         adapters.sort_by_key(|a| preference(a.get_info().device_type));
-        let adapter = adapters.into_iter().next().ok_or_else(|| {
-            "no Vulkan (or Metal/DX12) adapter found; for lavapipe: apt-get install -y mesa-vulkan-drivers libvulkan1"
-                .to_string()
-        })?;
+        let adapter = adapters.into_iter().next().ok_or(GpuError::NoAdapter)?;
         let info = adapter.get_info();
         let limits = adapter.limits();
         let (device, queue) = adapter
@@ -66,18 +79,10 @@ impl GpuContext {
                 trace: wgpu::Trace::Off,
             })
             .await
-            .map_err(|e| format!("{}: cannot open the device: {e}", info.name))?;
+            .map_err(|e| GpuError::Device { adapter: info.name.clone(), why: e.to_string() })?;
         // Errors are captured by the scopes of `job`; anything else is reported, never a panic.
         device.on_uncaptured_error(Arc::new(|e| eprintln!("wangfab: GPU error outside a job: {e}")));
-        Ok(GpuContext {
-            info,
-            limits,
-            device,
-            queue,
-            modules: Mutex::default(),
-            pipelines: Mutex::default(),
-            job: Mutex::new(()),
-        })
+        Ok(GpuContext::new(device, queue, info))
     }
 
     /// Whether the adapter is a software rasteriser (lavapipe, WARP, SwiftShader).
@@ -101,8 +106,8 @@ impl GpuContext {
         self.limits.max_compute_workgroups_per_dimension
     }
 
-    /// Runs one GPU job: alone on the device, with validation and out-of-memory errors turned
-    /// into [`Error`]s.
+    /// Runs one GPU job: alone among this context's jobs, with validation and out-of-memory
+    /// errors turned into [`GpuError`]s.
     pub fn job<T>(&self, f: impl FnOnce(&Self) -> Result<T, Error>) -> Result<T, Error> {
         let _alone = lock(&self.job);
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
@@ -110,9 +115,12 @@ impl GpuContext {
         let out = f(self);
         let invalid = pollster::block_on(validation.pop());
         let exhausted = pollster::block_on(oom.pop());
-        match invalid.or(exhausted) {
-            Some(e) => Err(Error::Param(format!("{}: {e}", self.info.name))),
-            None => out,
+        match (invalid, exhausted) {
+            (Some(e), _) => Err(GpuError::Validation { adapter: self.info.name.clone(), why: e.to_string() }.into()),
+            (None, Some(e)) => {
+                Err(GpuError::OutOfMemory { adapter: self.info.name.clone(), why: e.to_string() }.into())
+            }
+            (None, None) => out,
         }
     }
 
@@ -124,7 +132,7 @@ impl GpuContext {
         source: &'static str,
         entry: &'static str,
         constants: &[(&'static str, u32)],
-    ) -> Result<wgpu::ComputePipeline, Error> {
+    ) -> Result<wgpu::ComputePipeline, GpuError> {
         let mut pipelines = lock(&self.pipelines);
         let key = (shader, entry, constants.iter().map(|c| c.1).collect::<Vec<_>>());
         if let Some(p) = pipelines.get(&key) {
@@ -153,7 +161,7 @@ impl GpuContext {
             cache: None,
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(self.fail(e));
+            return Err(GpuError::Validation { adapter: self.info.name.clone(), why: e.to_string() });
         }
         pipelines.insert(key, p.clone());
         Ok(p)
@@ -225,7 +233,7 @@ impl GpuContext {
         readback: &wgpu::Buffer,
         bytes: u64,
         read: impl FnOnce(&[u8]) -> T,
-    ) -> Result<T, Error> {
+    ) -> Result<T, GpuError> {
         let bytes = bytes.next_multiple_of(4);
         if bytes == 0 {
             self.queue.submit([encoder.finish()]);
@@ -247,8 +255,13 @@ impl GpuContext {
         Ok(out)
     }
 
-    fn fail(&self, e: impl std::fmt::Display) -> Error {
-        Error::Param(format!("{}: {e}", self.info.name))
+    fn fail(&self, e: impl std::fmt::Display) -> GpuError {
+        GpuError::Readback { adapter: self.info.name.clone(), why: e.to_string() }
+    }
+
+    /// A request that does not fit this device's limits.
+    pub fn too_large(&self, what: String) -> GpuError {
+        GpuError::Limit { adapter: self.info.name.clone(), what }
     }
 }
 

@@ -7,6 +7,8 @@
 //! never the superpixel x candidate table, reaches host memory (a table per rectangle is read
 //! back only for rankings longer than the kernel keeps, and ranked there).
 
+use std::sync::Arc;
+
 use bytemuck::{Pod, Zeroable};
 
 use super::context::{GpuContext, words};
@@ -56,7 +58,7 @@ pub fn candidate_words(cands: &Candidates) -> Vec<u32> {
 
 /// Ranks on the GPU; equal (`==`) to [`CpuScorer`] on the same input.
 pub struct GpuScorer {
-    gpu: &'static GpuContext,
+    gpu: Arc<GpuContext>,
     chunk_bytes: u64,
 }
 
@@ -69,9 +71,9 @@ struct Rect {
 }
 
 impl GpuScorer {
-    /// The scorer on the shared device; `Err` says why there is none.
-    pub fn new() -> Result<Self, Error> {
-        Ok(GpuScorer { gpu: GpuContext::get()?, chunk_bytes: CHUNK_BYTES })
+    /// The scorer on `gpu`.
+    pub fn new(gpu: Arc<GpuContext>) -> Self {
+        GpuScorer { gpu, chunk_bytes: CHUNK_BYTES }
     }
 
     /// Caps each chunk's buffers at `bytes` (besides the adapter's limits): small values force
@@ -88,10 +90,7 @@ impl GpuScorer {
         let unit = per_superpixel.max((k * k).div_ceil(2) as u64 * 4 + 4);
         let wide = ((limit / unit) as usize).min(across).min(WG * self.gpu.max_groups() as usize);
         if wide == 0 {
-            return Err(Error::Param(format!(
-                "{}: one superpixel's results ({per_superpixel} bytes) exceed a storage binding",
-                self.gpu.info.name
-            )));
+            return Err(self.gpu.too_large(format!("one superpixel's results ({per_superpixel} bytes)")).into());
         }
         let tall = ((limit / (unit * wide as u64)) as usize).clamp(1, self.gpu.max_groups() as usize);
         let mut rects = Vec::new();
@@ -121,7 +120,7 @@ impl GpuScorer {
         let rects = self.plan(across, down, k, per_superpixel)?;
         let cand_bytes = bytemuck::cast_slice::<u32, u8>(&candidate_words(cands)).to_vec();
         if cand_bytes.len() as u64 > self.gpu.max_binding(u64::MAX) {
-            return Err(Error::Param(format!("{}: {n} candidates exceed a storage binding", self.gpu.info.name)));
+            return Err(self.gpu.too_large(format!("{n} candidates in one storage binding")).into());
         }
         let limit = uniform_limit(k, params.gradient_threshold);
         self.gpu.job(|gpu| {

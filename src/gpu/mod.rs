@@ -8,32 +8,39 @@
 //! | halftone strips of a plan | `render.wgsl` | [`GpuHalftone`] | [`CpuHalftone`](crate::export::CpuHalftone) |
 //! | black coverage per k x k sub-cell of candidate tiles (section 4.1) | `rasterize.wgsl` | [`GpuRasterizer`] | [`CpuCoverage`] |
 //!
-//! Everything runs on one shared [`GpuContext`]. [`DeviceChoice`] is the `--device` option; the
-//! `select_*` functions turn it into an implementation and one line saying which one and why.
+//! Every kernel runs on a [`GpuContext`] that the caller builds from its own `wgpu::Device` and
+//! `Queue` ([`GpuContext::new`], as the viewer does with its window's device) or opens on the
+//! machine's best adapter ([`GpuContext::request`]). [`Place::choose`] turns a [`DeviceChoice`]
+//! into where the kernels run, and builds each one there.
 
 mod context;
+mod error;
 mod match_error;
 mod rasterize;
 mod render;
 #[cfg(test)]
 mod shaders;
 
+use std::sync::Arc;
+
 pub use context::GpuContext;
+pub use error::GpuError;
 pub use match_error::{CHUNK_BYTES, GpuScorer, MAX_KEEP, candidate_words, uniform_limit};
 pub use rasterize::{Coverage, CpuCoverage, GpuRasterizer, MAX_SAMPLES, MAX_SUBCELLS, cell_counts};
-pub use render::{BATCH_BYTES, CpuStrips, GpuHalftone, MAX_PX, StripSource, select_halftone, write_halftone_on};
+pub use render::{BATCH_BYTES, CpuStrips, GpuHalftone, MAX_PX, StripSource, write_halftone};
 
 use crate::Error;
+use crate::export::CellTiles;
 use crate::matching::{CpuScorer, Scorer};
 
-/// Where the kernels run (`--device`).
+/// Where the kernels should run.
 ///
 /// `Auto` takes a hardware GPU when there is one. On a machine without one it takes the CPU path
 /// for every kernel, because on a 2-core machine `benches/gpu.rs` measured the CPU path faster
 /// than lavapipe (llvmpipe, LLVM 15, 256-bit) for each of them: matching 8-30x (e.g. 512^2 cells,
 /// k = 4: 3.0e8 against 1.3e7 evaluations/s), rasterisation 1.4x (4100 against 2900 tiles/s at
 /// 256 x 256 samples), halftone strips 17x (940 against 56 megapixels/s).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum DeviceChoice {
     /// A hardware GPU when there is one, the CPU path otherwise.
     #[default]
@@ -44,51 +51,85 @@ pub enum DeviceChoice {
     Cpu,
 }
 
-/// Where a kernel runs.
-enum Place {
-    Gpu(&'static GpuContext),
-    /// The CPU path, and why.
-    Cpu(String),
+/// Why the kernels run on the CPU.
+#[derive(Clone, Debug)]
+pub enum CpuReason {
+    /// The caller asked for the CPU.
+    Chosen,
+    /// There is no usable adapter.
+    NoAdapter(GpuError),
+    /// The only adapter is a software one, slower here than the CPU path.
+    Software { adapter: String },
 }
 
-/// Where a kernel runs for `choice`; `Gpu` without an adapter is an error.
-fn decide(choice: DeviceChoice) -> Result<Place, Error> {
-    Ok(match choice {
-        DeviceChoice::Cpu => Place::Cpu("--device cpu".into()),
-        DeviceChoice::Gpu => Place::Gpu(GpuContext::get()?),
-        DeviceChoice::Auto => match GpuContext::get() {
-            Err(e) => Place::Cpu(e.to_string()),
-            Ok(gpu) if gpu.is_software() => Place::Cpu(format!(
-                "faster here than the software adapter {} (benches/gpu.rs); --device gpu to use it",
-                gpu.info.name
-            )),
-            Ok(gpu) => Place::Gpu(gpu),
-        },
-    })
-}
-
-/// One line naming where `kernel` runs, and why when it is the CPU.
-fn line(kernel: &str, on: &str, why: Option<&str>) -> String {
-    match why {
-        Some(why) => format!("{kernel} on {on}: {why}"),
-        None => format!("{kernel} on {on}"),
+impl std::fmt::Display for CpuReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CpuReason::Chosen => write!(f, "chosen"),
+            CpuReason::NoAdapter(e) => write!(f, "{e}"),
+            CpuReason::Software { adapter } => {
+                write!(f, "faster here than the software adapter {adapter} (benches/gpu.rs)")
+            }
+        }
     }
 }
 
-/// The scorer for `choice` and one line naming the adapter or the CPU path (and why).
-pub fn select_scorer(choice: DeviceChoice) -> Result<(Box<dyn Scorer>, String), Error> {
-    Ok(match decide(choice)? {
-        Place::Gpu(gpu) => (Box::new(GpuScorer::new()?), line("matching", &gpu.describe(), None)),
-        Place::Cpu(why) => (Box::new(CpuScorer), line("matching", &CpuScorer.name(), Some(&why))),
-    })
+/// Where the kernels run: a GPU context, or the CPU path and why.
+#[derive(Clone)]
+pub enum Place {
+    Gpu(Arc<GpuContext>),
+    Cpu(CpuReason),
 }
 
-/// The tile rasteriser for `choice` and one line naming the adapter or the CPU path (and why).
-pub fn select_rasterizer(choice: DeviceChoice) -> Result<(Box<dyn Coverage>, String), Error> {
-    Ok(match decide(choice)? {
-        Place::Gpu(gpu) => (Box::new(GpuRasterizer::new()?), line("rasterisation", &gpu.describe(), None)),
-        Place::Cpu(why) => (Box::new(CpuCoverage), line("rasterisation", &CpuCoverage.name(), Some(&why))),
-    })
+impl Place {
+    /// Where `choice` runs the kernels; `gpu` opens (or hands over) the context and is called
+    /// unless `choice` is the CPU. `Gpu` without a context is an error.
+    pub fn choose(
+        choice: DeviceChoice,
+        gpu: impl FnOnce() -> Result<Arc<GpuContext>, GpuError>,
+    ) -> Result<Place, GpuError> {
+        Ok(match choice {
+            DeviceChoice::Cpu => Place::Cpu(CpuReason::Chosen),
+            DeviceChoice::Gpu => Place::Gpu(gpu()?),
+            DeviceChoice::Auto => match gpu() {
+                Err(e) => Place::Cpu(CpuReason::NoAdapter(e)),
+                Ok(gpu) if gpu.is_software() => Place::Cpu(CpuReason::Software { adapter: gpu.info.name.clone() }),
+                Ok(gpu) => Place::Gpu(gpu),
+            },
+        })
+    }
+
+    /// The adapter's description, or "CPU".
+    pub fn name(&self) -> String {
+        match self {
+            Place::Gpu(gpu) => gpu.describe(),
+            Place::Cpu(_) => "CPU".into(),
+        }
+    }
+
+    /// The matching kernel (section 5.1) here.
+    pub fn scorer(&self) -> Box<dyn Scorer> {
+        match self {
+            Place::Gpu(gpu) => Box::new(GpuScorer::new(gpu.clone())),
+            Place::Cpu(_) => Box::new(CpuScorer),
+        }
+    }
+
+    /// The tile rasteriser (section 4.1) here.
+    pub fn rasterizer(&self) -> Box<dyn Coverage> {
+        match self {
+            Place::Gpu(gpu) => Box::new(GpuRasterizer::new(gpu.clone())),
+            Place::Cpu(_) => Box::new(CpuCoverage),
+        }
+    }
+
+    /// The halftone renderer of `tiles` at `px` pixels per cell here.
+    pub fn halftone<'a>(&self, tiles: &'a CellTiles, px: usize) -> Result<Box<dyn StripSource + 'a>, Error> {
+        Ok(match self {
+            Place::Gpu(gpu) => Box::new(GpuHalftone::new(gpu.clone(), tiles, px)?),
+            Place::Cpu(_) => Box::new(CpuStrips::new(tiles, px)),
+        })
+    }
 }
 
 #[cfg(test)]
@@ -96,10 +137,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_cpu_choice_names_the_cpu_path_and_why() {
-        let (scorer, line) = select_scorer(DeviceChoice::Cpu).unwrap();
-        assert_eq!(line, format!("matching on {}: --device cpu", scorer.name()));
-        let (_, line) = select_rasterizer(DeviceChoice::Cpu).unwrap();
-        assert!(line.starts_with("rasterisation on CPU") && line.ends_with("--device cpu"), "{line}");
+    fn the_cpu_choice_never_opens_a_device() {
+        let place = Place::choose(DeviceChoice::Cpu, || panic!("opened a device")).unwrap();
+        assert!(matches!(place, Place::Cpu(CpuReason::Chosen)));
+        assert_eq!(place.scorer().name(), CpuScorer.name());
+    }
+
+    #[test]
+    fn auto_without_an_adapter_takes_the_cpu_and_says_why_and_gpu_fails() {
+        let place = Place::choose(DeviceChoice::Auto, || Err(GpuError::NoAdapter)).unwrap();
+        assert!(matches!(place, Place::Cpu(CpuReason::NoAdapter(GpuError::NoAdapter))), "{}", place.name());
+        assert!(matches!(Place::choose(DeviceChoice::Gpu, || Err(GpuError::NoAdapter)), Err(GpuError::NoAdapter)));
     }
 }

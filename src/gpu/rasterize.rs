@@ -4,6 +4,8 @@
 //! [`tile::rasterize`](crate::tile::rasterize); the GPU computes the same inside test in `f32`,
 //! so a sample lying within rounding of an edge may differ (a few per tile).
 
+use std::sync::Arc;
+
 use bytemuck::{Pod, Zeroable};
 use rayon::prelude::*;
 
@@ -73,7 +75,7 @@ impl Coverage for CpuCoverage {
 
 /// The rasterisation kernel on the shared device.
 pub struct GpuRasterizer {
-    gpu: &'static GpuContext,
+    gpu: Arc<GpuContext>,
 }
 
 /// The segments of every ring of `outline`, closed, as (a.x, a.y, b.x, b.y).
@@ -87,9 +89,9 @@ fn segments(outline: &Outline) -> impl Iterator<Item = [f32; 4]> + '_ {
 }
 
 impl GpuRasterizer {
-    /// The rasteriser on the shared device; `Err` says why there is none.
-    pub fn new() -> Result<Self, Error> {
-        Ok(GpuRasterizer { gpu: GpuContext::get()? })
+    /// The rasteriser on `gpu`.
+    pub fn new(gpu: Arc<GpuContext>) -> Self {
+        GpuRasterizer { gpu }
     }
 }
 
@@ -100,7 +102,7 @@ impl Coverage for GpuRasterizer {
 
     fn coverage(&self, outlines: &[Outline], samples: usize, k: usize) -> Result<Vec<u32>, Error> {
         check(samples, k)?;
-        let gpu = self.gpu;
+        let gpu = &self.gpu;
         let limit = gpu.max_binding(u64::MAX);
         // Chunks of consecutive outlines whose segments, tiles and counts each fit one binding.
         let mut chunks: Vec<(usize, usize)> = Vec::new();
@@ -108,10 +110,7 @@ impl Coverage for GpuRasterizer {
         for (i, o) in outlines.iter().enumerate() {
             let b = o.rings().map(|r| r.len() as u64 * 16).sum::<u64>() + (k * k * 4 + 8) as u64;
             if b > limit {
-                return Err(Error::Param(format!(
-                    "{}: one outline's segments and counts exceed a storage binding",
-                    gpu.info.name
-                )));
+                return Err(gpu.too_large("one outline's segments and counts".into()).into());
             }
             if bytes + b > limit {
                 chunks.push((start, i));

@@ -8,12 +8,13 @@
 
 use std::ops::Range;
 use std::path::Path;
+use std::sync::Arc;
 
 use bytemuck::{Pod, Zeroable};
 use rayon::prelude::*;
 
+use super::Place;
 use super::context::GpuContext;
-use super::{DeviceChoice, Place, decide, line};
 use crate::Error;
 use crate::export::{CellTiles, CpuHalftone, Staged, line_bytes, write_halftone_with};
 use crate::tile::{Raster, rasterize};
@@ -91,7 +92,7 @@ fn row_runs(raster: &Raster, runs: &mut Vec<u32>, starts: &mut Vec<u32>) {
 
 /// The GPU renderer of one plan at `px` pixels per cell.
 pub struct GpuHalftone<'a> {
-    gpu: &'static GpuContext,
+    gpu: Arc<GpuContext>,
     tiles: &'a CellTiles,
     px: usize,
     stride: usize,
@@ -112,14 +113,13 @@ pub struct GpuHalftone<'a> {
 impl<'a> GpuHalftone<'a> {
     /// Rasterises every geometry in its four rotations (as [`CpuHalftone::new`] does) and uploads
     /// their runs; `Err` when there is no device or a size does not fit.
-    pub fn new(tiles: &'a CellTiles, px: usize) -> Result<Self, Error> {
-        Self::with_limit(tiles, px, u64::MAX)
+    pub fn new(gpu: Arc<GpuContext>, tiles: &'a CellTiles, px: usize) -> Result<Self, Error> {
+        Self::with_limit(gpu, tiles, px, u64::MAX)
     }
 
     /// [`Self::new`] with each buffer capped at `bytes` too: small values force many dispatches
     /// per strip, for tests.
-    pub fn with_limit(tiles: &'a CellTiles, px: usize, bytes: u64) -> Result<Self, Error> {
-        let gpu = GpuContext::get()?;
+    pub fn with_limit(gpu: Arc<GpuContext>, tiles: &'a CellTiles, px: usize, bytes: u64) -> Result<Self, Error> {
         if px == 0 || px > MAX_PX {
             return Err(Error::Param(format!("{px} pixels per cell outside 1..={MAX_PX} for the GPU renderer")));
         }
@@ -155,12 +155,9 @@ impl<'a> GpuHalftone<'a> {
         let cell_rows = (lines_per_dispatch.div_ceil(px) + 1).min(tiles.rows.max(1));
         let cell_bytes = cell_rows * tiles.cols * 4;
         if lines_per_dispatch == 0 || cell_bytes > limit || (runs.len() * 4).max(starts.len() * 4) > limit {
-            return Err(Error::Param(format!(
-                "{}: a line, a cell row or the runs exceed a storage binding",
-                gpu.info.name
-            )));
+            return Err(gpu.too_large("a line, a cell row or the runs in one storage binding".into()).into());
         }
-        gpu.job(|_| {
+        gpu.clone().job(|_| {
             let pipeline = gpu.pipeline("render", SHADER, "strip", &[])?;
             let uniform = gpu.uniform("render params", &RenderParams::zeroed());
             let cells =
@@ -212,7 +209,7 @@ impl<'a> GpuHalftone<'a> {
                 let groups_x = groups.min(gpu.max_groups() as usize);
                 let groups_y = groups.div_ceil(groups_x.max(1));
                 if groups_y > gpu.max_groups() as usize {
-                    return Err(Error::Param(format!("{}: too many workgroups for one batch", gpu.info.name)));
+                    return Err(gpu.too_large("the workgroups of one batch".into()).into());
                 }
                 let p = RenderParams {
                     cols: cols as u32,
@@ -257,28 +254,14 @@ impl StripSource for GpuHalftone<'_> {
     }
 }
 
-/// The halftone renderer for `choice` and one line naming the adapter or the CPU path (and why).
-pub fn select_halftone<'a>(
-    choice: DeviceChoice,
-    tiles: &'a CellTiles,
-    px: usize,
-) -> Result<(Box<dyn StripSource + 'a>, String), Error> {
-    Ok(match decide(choice)? {
-        Place::Gpu(gpu) => (Box::new(GpuHalftone::new(tiles, px)?), line("halftone", &gpu.describe(), None)),
-        Place::Cpu(why) => (Box::new(CpuStrips::new(tiles, px)), line("halftone", "CPU", Some(&why))),
-    })
-}
-
-/// Writes the halftone of `tiles` at `px` pixels per cell as a 1-bit PNG, rendered where `choice`
-/// says; returns the line naming the renderer.
-pub fn write_halftone_on(
-    choice: DeviceChoice,
+/// Writes the halftone of `tiles` at `px` pixels per cell as a 1-bit PNG, rendered at `place`.
+pub fn write_halftone(
+    place: &Place,
     tiles: &CellTiles,
     px: usize,
     dest: &Path,
     staged: &mut Staged,
-) -> Result<String, Error> {
-    let (mut source, used) = select_halftone(choice, tiles, px)?;
-    write_halftone_with(tiles, px, dest, staged, |r, out| source.strip(r, out))?;
-    Ok(used)
+) -> Result<(), Error> {
+    let mut source = place.halftone(tiles, px)?;
+    write_halftone_with(tiles, px, dest, staged, |r, out| source.strip(r, out))
 }

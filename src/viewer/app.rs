@@ -19,6 +19,7 @@ use super::source::{Source, open, plan_target};
 use super::views::{Layout, View};
 use super::worker::{Reply, Worker};
 use super::{plot, stats};
+use crate::gpu::GpuContext;
 
 /// How the viewer starts.
 #[derive(Default)]
@@ -30,6 +31,9 @@ pub struct ViewerOptions {
     pub params: Params,
     /// Where the recent files are kept (None: in memory only).
     pub recent: Option<PathBuf>,
+    /// The window's wgpu device, on which the GPU choice runs the compute kernels too (None: a
+    /// device of their own is opened when the GPU is chosen).
+    pub gpu: Option<Arc<GpuContext>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,7 +62,7 @@ pub struct Viewer {
     /// The scene is a low-resolution preview; the full tiling follows.
     pub preview: bool,
     times: Times,
-    device: String,
+    pub device: String,
     pub view: View,
     pub layout: Layout,
     canvas: Canvas,
@@ -83,7 +87,7 @@ pub struct Viewer {
 impl Viewer {
     pub fn new(options: ViewerOptions) -> Viewer {
         let mut v = Viewer {
-            worker: Worker::start(),
+            worker: Worker::start(options.gpu),
             params: options.params,
             input: None,
             cols_fixed: false,

@@ -21,7 +21,11 @@ pub mod stats;
 pub mod views;
 pub mod worker;
 
+use std::sync::Arc;
+
 pub use app::{Mode, Viewer, ViewerOptions};
+
+use crate::gpu::GpuContext;
 
 /// Opens the window and runs until it is closed.
 pub fn run(options: ViewerOptions) -> Result<(), String> {
@@ -30,6 +34,17 @@ pub fn run(options: ViewerOptions) -> Result<(), String> {
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
     };
-    eframe::run_native("wangfab", native, Box::new(|_cc| Ok(Box::new(Viewer::new(options)))))
-        .map_err(|e| format!("cannot open the window: {e}"))
+    eframe::run_native(
+        "wangfab",
+        native,
+        Box::new(|cc| {
+            // The compute kernels run on the window's own device.
+            let gpu = cc
+                .wgpu_render_state
+                .as_ref()
+                .map(|rs| Arc::new(GpuContext::new(rs.device.clone(), rs.queue.clone(), rs.adapter.get_info())));
+            Ok(Box::new(Viewer::new(ViewerOptions { gpu, ..options })))
+        }),
+    )
+    .map_err(|e| format!("cannot open the window: {e}"))
 }

@@ -9,7 +9,7 @@ use super::cache::CachingScorer;
 use super::params::{Aim, Params};
 use crate::density::{DensityMap, Field, Mapping, RangeMode, density_map};
 use crate::export::{CellTiles, render_cells};
-use crate::gpu::{DeviceChoice, select_scorer};
+use crate::gpu::{CpuReason, DeviceChoice, GpuContext, Place};
 use crate::plan::{Plan, cell_densities};
 use crate::tileset::TileSet;
 use crate::tileset::generate::Generator;
@@ -88,9 +88,16 @@ pub struct Tiler {
     pub base: Option<TileSet>,
     sets: HashMap<(Vec<usize>, u64), Arc<TileSet>>,
     scorers: Vec<(DeviceChoice, CachingScorer, String)>,
+    /// The window's device, for the GPU choice.
+    gpu: Option<Arc<GpuContext>>,
 }
 
 impl Tiler {
+    /// A tiler whose GPU choice runs on `gpu` (None: a device of its own, opened when chosen).
+    pub fn new(gpu: Option<Arc<GpuContext>>) -> Tiler {
+        Tiler { gpu, ..Tiler::default() }
+    }
+
     /// Replaces the base tile set (the cached sets were built from the previous one).
     pub fn set_base(&mut self, set: Option<TileSet>) {
         self.base = set;
@@ -117,7 +124,17 @@ impl Tiler {
         if let Some(i) = self.scorers.iter().position(|(d, _, _)| *d == device) {
             return Ok(i);
         }
-        let (inner, line) = select_scorer(device).map_err(|e| e.to_string())?;
+        let place = Place::choose(device, || match &self.gpu {
+            Some(gpu) => Ok(gpu.clone()),
+            None => GpuContext::request().map(Arc::new),
+        })
+        .map_err(|e| e.to_string())?;
+        let inner = place.scorer();
+        let line = match &place {
+            Place::Gpu(gpu) => format!("matching on {}", gpu.describe()),
+            Place::Cpu(CpuReason::Chosen) => format!("matching on {}", inner.name()),
+            Place::Cpu(why) => format!("matching on {}: {why}", inner.name()),
+        };
         self.scorers.push((device, CachingScorer::new(inner), line));
         Ok(self.scorers.len() - 1)
     }

@@ -11,6 +11,7 @@ use std::thread::JoinHandle;
 
 use super::params::{Aim, Params};
 use super::pipeline::{Input, Scene, Tiler, Times};
+use crate::gpu::GpuContext;
 use crate::tileset::TileSet;
 
 /// Grids with more cells than this are previewed at a quarter of their columns first.
@@ -71,7 +72,8 @@ pub struct Worker {
 }
 
 impl Worker {
-    pub fn start() -> Worker {
+    /// Starts the job thread; its GPU kernels run on `gpu` when given.
+    pub fn start(gpu: Option<Arc<GpuContext>>) -> Worker {
         let (tx, requests) = channel();
         let (replies, rx) = channel();
         let latest = Arc::new(AtomicU64::new(0));
@@ -85,6 +87,7 @@ impl Worker {
             sweep_latest: sweep_latest.clone(),
             progress: progress.clone(),
             repaint: repaint.clone(),
+            gpu,
         };
         let thread = std::thread::Builder::new()
             .name("wangfab-viewer-tiling".into())
@@ -153,6 +156,7 @@ struct Job {
     sweep_latest: Arc<AtomicU64>,
     progress: Arc<Progress>,
     repaint: Arc<Mutex<Option<egui::Context>>>,
+    gpu: Option<Arc<GpuContext>>,
 }
 
 /// A sweep in progress: the points still to tile.
@@ -166,7 +170,7 @@ struct Sweep {
 impl Job {
     fn run(self) {
         // Made on this thread: scorers need not be `Send`.
-        let mut tiler = Tiler::default();
+        let mut tiler = Tiler::new(self.gpu.clone());
         let mut tile = None;
         let mut sweep: Option<Sweep> = None;
         loop {

@@ -6,12 +6,12 @@ mod pareto;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use super::device::DeviceArg;
 use super::multiscale::MultiScaleArgs;
 use super::tile::load_grid;
 use super::tileset::TileSetOpts;
 use wangfab::density::{InputValues, Mapping, RangeMode, density_map};
 use wangfab::export::{Staged, SweepPoint, write_sweep_plot};
-use wangfab::gpu::{DeviceChoice, select_scorer};
 use wangfab::tiling::tile_at;
 
 #[derive(clap::Args)]
@@ -36,8 +36,8 @@ pub struct SweepArgs {
     #[arg(long, value_enum, default_value_t = InputValues::Auto)]
     pub values: InputValues,
     /// Where the matching kernel runs.
-    #[arg(long, value_enum, default_value_t = DeviceChoice::Auto)]
-    pub device: DeviceChoice,
+    #[arg(long, value_enum, default_value_t = DeviceArg::Auto)]
+    pub device: DeviceArg,
     #[command(flatten)]
     pub multiscale: MultiScaleArgs,
     #[command(flatten)]
@@ -81,7 +81,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
     let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };
     let map = density_map(&field, args.cols, rows, mapping);
     wangfab::export::check_writable(&args.out)?;
-    let (scorer, device_line) = select_scorer(args.device)?;
+    let (scorer, device_line) = crate::cli::device::scorer(args.device)?;
     println!("wangfab: {device_line}");
     let mut csv = String::from(
         "psi,pieces,pieces_4,pieces_2,pieces_1,types,types_4,types_2,types_1,reduction,mean_error,max_error\n",

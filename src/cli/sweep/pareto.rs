@@ -11,7 +11,6 @@ use crate::cli::multiscale::Engine;
 use crate::cli::tile::{load_grid, missed_by_psi, variants_for};
 use wangfab::density::{Mapping, RangeMode, density_map};
 use wangfab::export::{ParetoCurve, Staged, write_pareto_plot};
-use wangfab::gpu::select_scorer;
 use wangfab::plan::Plan;
 use wangfab::tileset::TileSetParams;
 use wangfab::tiling::rd::{Aim, least_pieces, tile_rd};
@@ -40,7 +39,7 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
         anyhow::bail!("--pieces from {}: the fewest pieces of {} x {rows} cells is {p_min}", pieces[0], args.cols);
     }
     wangfab::export::check_writable(&args.out)?;
-    let (scorer, device_line) = select_scorer(args.device)?;
+    let (scorer, device_line) = crate::cli::device::scorer(args.device)?;
     println!("wangfab: {device_line}");
     let generator = (args.tileset.generator, args.tileset.seed);
     let mut budgets: Vec<Option<usize>> = match types {

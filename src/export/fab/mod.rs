@@ -525,7 +525,7 @@ fn replace_export(dir: &Path, out: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>,
         std::fs::create_dir_all(&d).map_err(io(&d))?;
     }
     std::fs::create_dir_all(&old).map_err(io(&old))?;
-    let result = (|| {
+    let result = (|| -> Result<(), Error> {
         let mut staged = Staged::new();
         for (name, bytes) in out {
             staged.write(&new.join(name), bytes)?;
