@@ -12,7 +12,7 @@ use wangfab::brick::io::write_board;
 use wangfab::brick::render::write_png;
 use wangfab::brick::{Board, BoundaryLeg, Cell, Side, check, solve};
 
-fn main() -> anyhow::Result<()> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| ".".into()));
     let (cols, rows) = (12, 8);
     // A wall with a 4 x 3 window: the window is off the board.

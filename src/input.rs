@@ -133,6 +133,6 @@ mod tests {
         let path = dir.path().join("big.jpg");
         std::fs::write(&path, &b).unwrap();
         let e = decode_image(&path, 4, 2 << 30).unwrap_err().to_string();
-        assert!(e.contains("65500 x 65500 image needs about") && e.contains("--max-memory"), "{e}");
+        assert!(e.contains("65500 x 65500 image needs about") && e.contains("max_memory"), "{e}");
     }
 }

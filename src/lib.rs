@@ -28,6 +28,24 @@ pub fn one_line(message: &str) -> String {
     message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(" ")
 }
 
+/// A value that breaks a rule of the model (a plan, a tile geometry, a tile set's or a profile's
+/// parameters, a memory size): one line saying which rule.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct Invalid(pub String);
+
+impl From<String> for Invalid {
+    fn from(why: String) -> Invalid {
+        Invalid(why)
+    }
+}
+
+impl From<&str> for Invalid {
+    fn from(why: &str) -> Invalid {
+        Invalid(why.to_string())
+    }
+}
+
 /// Errors the library reports; each displays as one line naming the input and the problem.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -43,6 +61,9 @@ pub enum Error {
     /// A budget (pieces, types, error) that no tiling found meets; says the least that can be met.
     #[error("{0}")]
     Budget(String),
+    /// A value that breaks a rule of the model.
+    #[error(transparent)]
+    Invalid(#[from] Invalid),
     /// The GPU path failed (no adapter, a device error, a request beyond its limits).
     #[error(transparent)]
     Gpu(#[from] gpu::GpuError),

@@ -1,13 +1,14 @@
-//! Limits decided before any work: how much memory a run may plan for (`--max-memory`), and the
+//! Limits decided before any work: how much memory a run may plan for (`max_memory`), and the
 //! estimate of what an input or a grid will need, checked against it from the header and the
 //! options alone.
 
 use crate::Error;
+use crate::Invalid;
 
-/// The default of `--max-memory`: 2 GiB, so that a run stays well inside a 4 GB address space
+/// The default of `max_memory`: 2 GiB, so that a run stays well inside a 4 GB address space
 /// (threads, the Vulkan driver and the allocator take their share).
 pub const DEFAULT_MAX_MEMORY: u64 = 2 << 30;
-/// `--max-memory`'s default as the command line spells it.
+/// `max_memory`'s default as the command line spells it.
 pub const DEFAULT_MAX_MEMORY_ARG: &str = "2G";
 
 /// What a multi-scale tiling keeps per cell, all stages and outputs together (4096 x 4096 cells
@@ -21,7 +22,7 @@ pub fn check_grid(cols: usize, rows: usize, limit: u64) -> Result<(), Error> {
 }
 
 /// Parses a size in bytes: a number with an optional `K`, `M`, `G` or `T` (powers of 1024).
-pub fn parse_memory(s: &str) -> Result<u64, String> {
+pub fn parse_memory(s: &str) -> Result<u64, Invalid> {
     let t = s.trim();
     let (number, unit) = match t.char_indices().last() {
         Some((i, c)) if c.is_ascii_alphabetic() => (&t[..i], c.to_ascii_uppercase()),
@@ -33,12 +34,12 @@ pub fn parse_memory(s: &str) -> Result<u64, String> {
         'M' => 1 << 20,
         'G' => 1 << 30,
         'T' => 1 << 40,
-        _ => return Err(format!("{s:?} is not a size (e.g. 512M, 2G)")),
+        _ => return Err(format!("{s:?} is not a size (e.g. 512M, 2G)").into()),
     };
     let v: f64 = number.trim().parse().map_err(|_| format!("{s:?} is not a size (e.g. 512M, 2G)"))?;
     let bytes = v * scale as f64;
     if !(bytes.is_finite() && bytes >= (1u64 << 20) as f64 && bytes <= (1u64 << 50) as f64) {
-        return Err(format!("{s:?} must be between 1M and 1024T"));
+        return Err(format!("{s:?} must be between 1M and 1024T").into());
     }
     Ok(bytes as u64)
 }
@@ -62,7 +63,7 @@ pub fn format_bytes(bytes: u64) -> String {
 pub fn check_memory(what: &str, need: u64, limit: u64) -> Result<(), Error> {
     if need > limit {
         return Err(Error::Param(format!(
-            "{what} needs about {}, over the {} of --max-memory (raise it to go on)",
+            "{what} needs about {}, over the {} of max_memory (raise it to go on)",
             format_bytes(need),
             format_bytes(limit)
         )));
@@ -96,7 +97,7 @@ mod tests {
         let e = check_memory("a 65500 x 65500 image", product(&[65500, 65500, 7]), 2 << 30).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "a 65500 x 65500 image needs about 28.0 GB, over the 2.0 GB of --max-memory (raise it to go on)"
+            "a 65500 x 65500 image needs about 28.0 GB, over the 2.0 GB of max_memory (raise it to go on)"
         );
         assert_eq!(product(&[u64::MAX, 2]), u64::MAX);
         assert_eq!([number(1e308), number(-0.1), number(2.5e-9), number(f64::NAN)], ["1e308", "-0.1", "2.5e-9", "NaN"]);

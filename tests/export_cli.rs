@@ -99,7 +99,7 @@ fn bad_plans_and_impossible_sizes_are_refused_cleanly() {
             p.placements[i].rotation = (p.placements[i].rotation + 1) % 4;
             p
         })
-        .find(|p| validate(p).is_err_and(|e| e.contains("edge") || e.contains("match")))
+        .find(|p| validate(p).is_err_and(|e| e.0.contains("edge") || e.0.contains("match")))
         .expect("a turn that breaks the matching");
     let bad = [
         write_plan(dir.path(), "format.json", &format),

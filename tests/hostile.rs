@@ -568,7 +568,7 @@ proptest! {
             Ok(plan) => match validate(&plan) {
                 Err(e) => one_line(e)?,
                 Ok(()) => {
-                    render_cells(&plan).map_err(TestCaseError::fail)?;
+                    render_cells(&plan).map_err(|e| TestCaseError::fail(e.0))?;
                 }
             },
         }

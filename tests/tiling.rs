@@ -112,7 +112,7 @@ fn validation_catches_broken_plans() {
     let broken = |f: &dyn Fn(&mut Plan)| {
         let mut p = good.clone();
         f(&mut p);
-        validate(&p).expect_err("broken plan accepted")
+        validate(&p).expect_err("broken plan accepted").0
     };
     // Turning one cell whose tile is not rotation-symmetric breaks an edge.
     let i = good.placements.iter().position(|p| {

@@ -101,7 +101,7 @@ fn the_validator_rejects_a_wrong_perceived_error() {
     let map = image_map(&SETS[0], "moon.png", 30);
     let mut plan = tile(&SETS[0], &map, &MultiScaleOptions::default());
     plan.stats.perceived_error = plan.stats.perceived_error.map(|p| p + 0.01);
-    assert!(validate(&plan).unwrap_err().contains("stats"));
+    assert!(validate(&plan).unwrap_err().0.contains("stats"));
 }
 
 #[test]

@@ -3,30 +3,9 @@
 
 use std::sync::{Arc, OnceLock};
 
-use wangfab::gpu::{CpuReason, DeviceChoice, GpuContext, GpuError, Place};
+use super::choices::DeviceArg;
+use wangfab::gpu::{CpuReason, GpuContext, GpuError, Place};
 use wangfab::matching::{CpuScorer, Scorer};
-
-/// Where the kernels run (`--device`); see [`DeviceChoice`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum DeviceArg {
-    /// A hardware GPU when there is one, the CPU path otherwise.
-    #[default]
-    Auto,
-    /// The GPU adapter, a software one (lavapipe) included; an error when there is none.
-    Gpu,
-    /// The CPU path (rayon).
-    Cpu,
-}
-
-impl From<DeviceArg> for DeviceChoice {
-    fn from(a: DeviceArg) -> DeviceChoice {
-        match a {
-            DeviceArg::Auto => DeviceChoice::Auto,
-            DeviceArg::Gpu => DeviceChoice::Gpu,
-            DeviceArg::Cpu => DeviceChoice::Cpu,
-        }
-    }
-}
 
 static SHARED: OnceLock<Result<Arc<GpuContext>, GpuError>> = OnceLock::new();
 

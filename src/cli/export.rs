@@ -7,8 +7,9 @@ use std::time::Instant;
 
 use anyhow::Context;
 
+use super::choices::PageArg;
 use wangfab::export::Staged;
-use wangfab::export::fab::{ExportOptions, ExportReport, FabProfile, Page, export, export_staged};
+use wangfab::export::fab::{ExportOptions, ExportReport, FabProfile, export, export_staged};
 use wangfab::plan::{Plan, validate};
 
 const D: ExportOptions = ExportOptions::DEFAULT;
@@ -96,7 +97,7 @@ impl ProfileOpts {
         o.stl = rest.stl;
         o.sheet_mm = rest.sheet_mm.0;
         o.spacing_mm = rest.spacing_mm;
-        o.page = rest.page;
+        o.page = rest.page.into();
         o.validate()?;
         Ok(o)
     }
@@ -115,8 +116,8 @@ pub struct ExportOpts {
     #[arg(long, default_value_t = D.spacing_mm, allow_negative_numbers = true)]
     pub spacing_mm: f64,
     /// Paper of the assembly guide.
-    #[arg(long, value_enum, default_value_t = D.page)]
-    pub page: Page,
+    #[arg(long, value_enum, default_value_t = PageArg::from(D.page))]
+    pub page: PageArg,
     /// Exit with code 1 when the manufacturability check finds problems (the files are written).
     #[arg(long)]
     pub strict: bool,
@@ -134,7 +135,13 @@ fn parse_sheet(s: &str) -> Result<Sheet, String> {
 
 impl Default for ExportOpts {
     fn default() -> Self {
-        ExportOpts { stl: D.stl, sheet_mm: Sheet(D.sheet_mm), spacing_mm: D.spacing_mm, page: D.page, strict: false }
+        ExportOpts {
+            stl: D.stl,
+            sheet_mm: Sheet(D.sheet_mm),
+            spacing_mm: D.spacing_mm,
+            page: D.page.into(),
+            strict: false,
+        }
     }
 }
 

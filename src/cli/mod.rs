@@ -1,6 +1,7 @@
 //! Subcommands. Each `run` returns the exit code; an `Err` is printed as one line and exits 2.
 
 mod brick;
+mod choices;
 mod device;
 mod export;
 mod memory;
@@ -76,8 +77,38 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("wangfab: {}", wangfab::one_line(&format!("{err:#}")));
+            eprintln!("wangfab: {}", flags(&wangfab::one_line(&format!("{err:#}"))));
             ExitCode::from(2)
         }
+    }
+}
+
+/// The library names its parameters by their fields (`kerf_mm`); the command line by its flags.
+const PARAMETER_FLAGS: [(&str, &str); 10] = [
+    ("min_feature_mm", "--min-feature-mm"),
+    ("clearance_mm", "--clearance-mm"),
+    ("thickness_mm", "--thickness-mm"),
+    ("spacing_mm", "--spacing-mm"),
+    ("joint_mm", "--joint-mm"),
+    ("sheet_mm", "--sheet-mm"),
+    ("tile_mm", "--tile-mm"),
+    ("kerf_mm", "--kerf-mm"),
+    ("max_types", "--max-types"),
+    ("max_memory", "--max-memory"),
+];
+
+/// `message` with the library's parameter names replaced by the flags that set them.
+fn flags(message: &str) -> String {
+    PARAMETER_FLAGS.iter().fold(message.to_string(), |m, (name, flag)| m.replace(name, flag))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn parameter_names_become_flags() {
+        assert_eq!(
+            super::flags("kerf_mm 0.3 is wider than min_feature_mm 0.2"),
+            "--kerf-mm 0.3 is wider than --min-feature-mm 0.2"
+        );
     }
 }

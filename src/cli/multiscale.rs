@@ -2,12 +2,13 @@
 
 use std::path::{Path, PathBuf};
 
+use super::choices::{ObjectiveArg, OrderArg};
 use super::tileset::TileSetOpts;
 use wangfab::density::{DensityMap, LoadOptions, density_map, load_field};
 use wangfab::limits::number;
 use wangfab::matching::ScoreParams;
 use wangfab::plan::{DEFAULT_SIGMA, MAX_SIGMA};
-use wangfab::tiling::{MultiScaleOptions, Objective, Order, Strategy};
+use wangfab::tiling::{MultiScaleOptions, Strategy};
 
 /// The tiling engine: the rate-distortion tiler, or the psi pipeline with the global optimiser or
 /// as in the paper.
@@ -28,8 +29,8 @@ pub struct MultiScaleArgs {
     #[arg(long, value_enum)]
     pub strategy: Option<Engine>,
     /// Visiting order of the large-tile levels (`--strategy paper` always uses raster).
-    #[arg(long, value_enum, default_value_t = Order::BestFirst)]
-    pub order: Order,
+    #[arg(long, value_enum, default_value_t = OrderArg::BestFirst)]
+    pub order: OrderArg,
     /// Dynamic tile generation: clusters (new types) per level; 0 turns it off.
     #[arg(long, default_value_t = 8)]
     pub dynamic: usize,
@@ -48,8 +49,8 @@ pub struct MultiScaleArgs {
     pub gradient_threshold: f64,
     /// What the elementary level minimises: the cell error or the perceived (Gaussian-filtered)
     /// error.
-    #[arg(long, value_enum, default_value_t = Objective::Cell)]
-    pub objective: Objective,
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Cell)]
+    pub objective: ObjectiveArg,
     /// The perceived error's Gaussian, in cells (reported in the stats under either objective).
     #[arg(long, default_value_t = DEFAULT_SIGMA, allow_negative_numbers = true)]
     pub sigma: f64,
@@ -61,13 +62,13 @@ impl Default for MultiScaleArgs {
         let o = MultiScaleOptions::default();
         MultiScaleArgs {
             strategy: None,
-            order: o.order,
+            order: o.order.into(),
             dynamic: o.dynamic,
             max_types: o.max_types,
             keep_fine: None,
             adaptive_psi: o.adaptive_psi,
             gradient_threshold: o.score.gradient_threshold,
-            objective: o.objective,
+            objective: o.objective.into(),
             sigma: o.sigma,
         }
     }
@@ -108,7 +109,7 @@ impl MultiScaleArgs {
                 Some(Engine::Paper) => Strategy::Paper,
                 _ => Strategy::Optimize,
             },
-            order: self.order,
+            order: self.order.into(),
             dynamic: self.dynamic,
             max_types: self.max_types,
             keep_fine,
@@ -117,9 +118,9 @@ impl MultiScaleArgs {
                 gradient_threshold: unit("gradient-threshold", self.gradient_threshold)?,
                 ..ScoreParams::default()
             },
-            generator: tileset.generator,
+            generator: tileset.generator.into(),
             seed: tileset.seed,
-            objective: self.objective,
+            objective: self.objective.into(),
             sigma: self.sigma,
         })
     }

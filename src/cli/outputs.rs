@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use super::device::DeviceArg;
+use super::choices::DeviceArg;
 use super::stages::{format_times, stage};
 use wangfab::export::{Staged, render_cells, write_error_map, write_placement_map};
 use wangfab::gpu::write_halftone;

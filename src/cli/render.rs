@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
-use super::device::DeviceArg;
+use super::choices::DeviceArg;
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use wangfab::export::Staged;

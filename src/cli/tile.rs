@@ -6,14 +6,14 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::device::DeviceArg;
+use super::choices::{DeviceArg, RangeArg, ValuesArg};
 use super::export::{ExportOpts, print_report, stage_export};
 use super::memory::MemoryOpts;
 use super::multiscale::{Engine, MultiScaleArgs};
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use super::tileset::TileSetOpts;
-use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, RangeMode, density_map, load_field};
+use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, density_map, load_field};
 use wangfab::export::{Staged, check_writable};
 use wangfab::limits::{check_grid, number};
 use wangfab::plan::validate;
@@ -39,11 +39,11 @@ pub struct TileArgs {
     #[arg(long)]
     pub px: Option<usize>,
     /// How densities are fitted into the tile set's range.
-    #[arg(long, value_enum, default_value_t = RangeMode::Linear)]
-    pub range: RangeMode,
+    #[arg(long, value_enum, default_value_t = RangeArg::Linear)]
+    pub range: RangeArg,
     /// What the input's values are.
-    #[arg(long, value_enum, default_value_t = InputValues::Auto)]
-    pub values: InputValues,
+    #[arg(long, value_enum, default_value_t = ValuesArg::Auto)]
+    pub values: ValuesArg,
     /// Matching threshold psi of the psi pipeline: the largest Eq. 1 error a 2x2 or 4x4 tile may
     /// have [default: 0.08]; selects the psi pipeline unless --strategy is given.
     #[arg(long, allow_negative_numbers = true)]
@@ -164,7 +164,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     }
     let mut times = Vec::new();
     let (field, rows) = stage(&mut times, "load", || {
-        load_grid(&args.image, args.values, args.cols, args.rows, args.memory.max_memory)
+        load_grid(&args.image, args.values.into(), args.cols, args.rows, args.memory.max_memory)
     })?;
     let engine = args.multiscale.engine(args.psi);
     if engine != Engine::Rd && args.lambda.is_some() {
@@ -197,7 +197,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         Source::Allocate { params, .. } | Source::Variants { params, .. } => params.density_range,
         Source::Set(set) => set.params.density_range,
     };
-    let mapping = Mapping { mode: args.range, range };
+    let mapping = Mapping { mode: args.range.into(), range };
     let map = density_map(&field, args.cols, rows, mapping);
     // Fail on an unusable output folder before any work (nothing is created until the end).
     check_writable(&args.out)?;
@@ -259,7 +259,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         }
         Source::Variants { .. } => unreachable!("chosen for the rate-distortion tiler only"),
         Source::Allocate { types, pieces, params } => {
-            let generator = (args.tileset.generator, args.tileset.seed);
+            let generator = (args.tileset.generator.into(), args.tileset.seed);
             let a = stage(&mut times, "allocation", || {
                 allocate(&params, &map, mapping, &opts, scorer, (types, pieces), generator)
             })?;
@@ -334,8 +334,8 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         multiscale: MultiScaleArgs::default(),
         out: Path::new("out").to_path_buf(),
         px: None,
-        range: RangeMode::Linear,
-        values: InputValues::Auto,
+        range: RangeArg::Linear,
+        values: ValuesArg::Auto,
         tileset: TileSetOpts::default(),
         export: false,
         fab: ExportOpts::default(),

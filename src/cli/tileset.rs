@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
+use super::choices::GeneratorArg;
 use super::export::ProfileOpts;
 use super::stages::stage;
 use wangfab::export::Staged;
@@ -12,7 +13,6 @@ use wangfab::limits::number;
 use wangfab::matching::error::MAX_K;
 use wangfab::tile::Rule;
 use wangfab::tileset::cost::check_build;
-use wangfab::tileset::generate::Generator;
 use wangfab::tileset::{TileSet, TileSetParams};
 
 /// The paper's edge widths for densities 0.1, 0.5 and 0.9 (section 4.2).
@@ -38,8 +38,8 @@ pub struct TileSetOpts {
     #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
     pub sizes: Vec<usize>,
     /// Generator of combined tiles.
-    #[arg(long, value_enum, default_value_t = Generator::Exact)]
-    pub generator: Generator,
+    #[arg(long, value_enum, default_value_t = GeneratorArg::Exact)]
+    pub generator: GeneratorArg,
     /// Seed of the randomised stages (the paper's generator, dynamic generation's clustering).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -55,7 +55,7 @@ impl Default for TileSetOpts {
             min_feature: None,
             variants: None,
             sizes: vec![1, 2, 4],
-            generator: Generator::Exact,
+            generator: GeneratorArg::Exact,
             seed: 0,
             fab: ProfileOpts::default(),
         }
@@ -108,16 +108,16 @@ impl TileSetOpts {
         if !(2..=6).contains(&params.colors) {
             anyhow::bail!("--colors {} must be 2 to 6", params.colors);
         }
-        self.sizes()?.iter().try_for_each(|&k| check_build(params.colors, k, self.generator))?;
+        self.sizes()?.iter().try_for_each(|&k| check_build(params.colors, k, self.generator.into()))?;
         self.with_rcs(TileSet::build(params)?)
     }
 
     fn with_rcs(&self, mut set: TileSet) -> anyhow::Result<TileSet> {
         let sizes = self.sizes()?;
         for &k in sizes.iter().filter(|&&k| !set.combined.iter().any(|t| t.k == k)) {
-            check_build(set.colors(), k, self.generator)?;
+            check_build(set.colors(), k, self.generator.into())?;
         }
-        set.add_rcs(&sizes, self.generator, self.seed);
+        set.add_rcs(&sizes, self.generator.into(), self.seed);
         Ok(set)
     }
 }

@@ -34,6 +34,6 @@ pub fn run(args: ViewArgs) -> anyhow::Result<ExitCode> {
         recent: Recent::default_file(),
         gpu: None,
     };
-    wangfab::viewer::run(options).map_err(|e| anyhow::anyhow!(e))?;
+    wangfab::viewer::run(options).map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -6,6 +6,7 @@ use image::DynamicImage;
 
 use super::Field;
 use crate::Error;
+use crate::Invalid;
 use crate::input::MAX_SIDE;
 use crate::input::decode_image;
 use crate::limits::{DEFAULT_MAX_MEMORY, check_memory, product};
@@ -16,7 +17,7 @@ const FIELD_BYTES_PER_PIXEL: u64 = 8;
 pub const MAX_CELLS: usize = 1 << 26;
 
 /// What the input's values mean.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InputValues {
     /// `.npy` and 16-bit grayscale PNG are density fields, everything else images.
     Auto,
@@ -47,7 +48,7 @@ pub fn load_field(path: &Path, opts: LoadOptions) -> Result<Field, Error> {
         let len = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?.len();
         check_memory(&format!("{}: a file of {len} bytes", path.display()), product(&[len, 2]), opts.max_memory)?;
         let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
-        let (width, height, values) = read_npy(&bytes).map_err(|e| bad(crate::one_line(&e)))?;
+        let (width, height, values) = read_npy(&bytes).map_err(|e| bad(crate::one_line(&e.0)))?;
         let invert = opts.values == InputValues::Luminance;
         Field { width, height, values: values.into_iter().map(|v| if invert { 1.0 - v } else { v }).collect() }
     } else {
@@ -73,7 +74,7 @@ pub fn load_field(path: &Path, opts: LoadOptions) -> Result<Field, Error> {
 }
 
 /// A 2-D little- or big-endian `f4`/`f8` array in C order, as rows x columns.
-fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
+fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), Invalid> {
     check_npy_shape(bytes)?;
     let npy = npyz::NpyFile::new(bytes).map_err(|e| format!("not a .npy file: {e}"))?;
     let item = npy.dtype().num_bytes().unwrap_or(0) as u64;
@@ -82,14 +83,14 @@ fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
         return Err("Fortran-ordered arrays are not supported; save with C order".into());
     }
     let [rows, cols] = shape[..] else {
-        return Err(format!("expected a 2-D array, found shape {shape:?}"));
+        return Err(format!("expected a 2-D array, found shape {shape:?}").into());
     };
     if rows == 0 || cols == 0 || rows > MAX_SIDE as u64 || cols > MAX_SIDE as u64 {
-        return Err(format!("array of {rows} x {cols} is empty or over {MAX_SIDE} a side"));
+        return Err(format!("array of {rows} x {cols} is empty or over {MAX_SIDE} a side").into());
     }
     // The header's shape against the data that follows it (the decoder would allocate first).
     if product(&[rows, cols, item]) > bytes.len() as u64 {
-        return Err(format!("array of {rows} x {cols} needs more data than the file holds"));
+        return Err(format!("array of {rows} x {cols} needs more data than the file holds").into());
     }
     let (rows, cols) = (rows as usize, cols as usize);
     let descr = npy.dtype().descr();
@@ -98,7 +99,7 @@ fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
     } else if descr.contains("f8") {
         npy.into_vec::<f64>().map_err(|e| e.to_string())?.into_iter().map(|v| v as f32).collect()
     } else {
-        return Err(format!("dtype {descr} is not a float array (f4 or f8)"));
+        return Err(format!("dtype {descr} is not a float array (f4 or f8)").into());
     };
     Ok((cols, rows, values))
 }
@@ -106,7 +107,7 @@ fn read_npy(bytes: &[u8]) -> Result<(usize, usize, Vec<f32>), String> {
 /// The `shape` of a `.npy` header, read before the parser sees it: the parser multiplies the
 /// dimensions without checking, so shapes whose size overflows, or that are not plain sizes, are
 /// refused here. Headers without a shape are left to the parser's own errors.
-fn check_npy_shape(bytes: &[u8]) -> Result<(), String> {
+fn check_npy_shape(bytes: &[u8]) -> Result<(), Invalid> {
     let header = match bytes.get(6) {
         Some(1) => bytes.get(8..10).map(|l| 10..10 + u16::from_le_bytes([l[0], l[1]]) as usize),
         Some(2 | 3) => bytes.get(8..12).map(|l| 12..12 + u32::from_le_bytes([l[0], l[1], l[2], l[3]]) as usize),

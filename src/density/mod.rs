@@ -38,7 +38,7 @@ impl DensityMap {
 }
 
 /// How field values become target densities (section 3 of the issue: onto the tile set's range).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RangeMode {
     /// Map [0, 1] linearly onto the tile set's density range.

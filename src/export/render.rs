@@ -8,6 +8,7 @@ use std::path::Path;
 use super::Staged;
 use super::staged::io_error;
 use crate::Error;
+use crate::Invalid;
 use crate::plan::Plan;
 use crate::tile::{Raster, TileGeometry, rasterize};
 
@@ -24,7 +25,7 @@ pub struct CellTiles {
 /// Resolves every cell of a (validated) plan to its elementary tile geometry: an elementary
 /// placement shows its type turned by its rotation; a combined one shows each part, whose
 /// geometry follows from its edges as laid, turned with the whole tile.
-pub fn render_cells(plan: &Plan) -> Result<CellTiles, String> {
+pub fn render_cells(plan: &Plan) -> Result<CellTiles, Invalid> {
     let (cols, rows) = (plan.grid.cols, plan.grid.rows);
     let width = |id: &str, c: u8| {
         plan.edge_widths.get(c as usize).copied().ok_or_else(|| format!("tile type {id}: colour {c} has no width"))
@@ -56,7 +57,7 @@ pub fn render_cells(plan: &Plan) -> Result<CellTiles, String> {
                 ];
                 geometries.push(TileGeometry::new(w, shape));
             }
-            (None, None) => return Err(format!("tile type {} has neither a shape nor parts to render", t.id)),
+            (None, None) => return Err(format!("tile type {} has neither a shape nor parts to render", t.id).into()),
         }
     }
     let index = plan.type_index();
@@ -135,7 +136,7 @@ pub fn write_halftone_with(
 ) -> Result<(), Error> {
     let (w, h) = (tiles.cols * px, tiles.rows * px);
     if w > u32::MAX as usize || h > u32::MAX as usize {
-        return Err(Error::Param(format!("halftone of {w} x {h} pixels is too large; lower --px")));
+        return Err(Error::Param(format!("halftone of {w} x {h} pixels is too large; use fewer pixels per cell")));
     }
     let out = staged.create(dest)?;
     let mut enc = png::Encoder::new(out, w as u32, h as u32);

@@ -4,6 +4,7 @@
 use std::collections::HashSet;
 
 use super::{FORMAT, MAX_SIGMA, Plan, TileType, compute_stats};
+use crate::Invalid;
 use crate::limits::number;
 use crate::matching::error::MAX_K;
 use crate::tile::{Shape, TileGeometry};
@@ -19,10 +20,10 @@ const MAX_COLORS: usize = 6;
 /// The density of an elementary tile from its edges and shape, recomputed from the geometry, once
 /// the shape is checked to make sense: the exponent finite and within bounds, a hole only for
 /// rings and within the tile.
-fn geometry_density(plan: &Plan, edges: [u8; 4], shape: Shape) -> Result<f64, String> {
+fn geometry_density(plan: &Plan, edges: [u8; 4], shape: Shape) -> Result<f64, Invalid> {
     let geometry = TileGeometry::new(edges.map(|c| plan.edge_widths[c as usize]), shape);
     if shape.exponent > MAX_EXPONENT {
-        return Err(format!("bite exponent {} is over {MAX_EXPONENT}", number(shape.exponent)));
+        return Err(format!("bite exponent {} is over {MAX_EXPONENT}", number(shape.exponent)).into());
     }
     geometry.check(0.0)?;
     Ok(geometry.density())
@@ -31,28 +32,28 @@ fn geometry_density(plan: &Plan, edges: [u8; 4], shape: Shape) -> Result<f64, St
 /// An elementary type's density is its geometry's; a combined type is made of `size * size`
 /// elementary parts whose internal edges match, whose outer edges are the type's, and whose
 /// densities are the type's cell densities and their geometries'.
-fn check_geometry(plan: &Plan, ty: &TileType) -> Result<(), String> {
+fn check_geometry(plan: &Plan, ty: &TileType) -> Result<(), Invalid> {
     let k = ty.size;
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9;
     if let Some(shape) = ty.shape {
         let e = &ty.edges;
         if k != 1 {
-            return Err(format!("tile type {}: only elementary types have a shape", ty.id));
+            return Err(format!("tile type {}: only elementary types have a shape", ty.id).into());
         }
         let density = geometry_density(plan, [e.north[0], e.east[0], e.south[0], e.west[0]], shape)
             .map_err(|why| format!("tile type {}: shape: {why}", ty.id))?;
         if !close(ty.density[0], density) {
-            return Err(format!("tile type {}: density is not its geometry's", ty.id));
+            return Err(format!("tile type {}: density is not its geometry's", ty.id).into());
         }
     }
     let Some(parts) = &ty.parts else {
         return match ty.shape {
             Some(_) => Ok(()),
-            None => Err(format!("tile type {}: has neither a shape nor parts", ty.id)),
+            None => Err(format!("tile type {}: has neither a shape nor parts", ty.id).into()),
         };
     };
     if parts.len() != k * k {
-        return Err(format!("tile type {}: {} parts for size {k}", ty.id, parts.len()));
+        return Err(format!("tile type {}: {} parts for size {k}", ty.id, parts.len()).into());
     }
     let e = &ty.edges;
     for i in 0..k {
@@ -67,12 +68,12 @@ fn check_geometry(plan: &Plan, ty: &TileType) -> Result<(), String> {
             if (0..4).any(|d| want[d].is_some_and(|w| w != p.edges[d]))
                 || p.edges.iter().any(|&c| c as usize >= plan.colors)
             {
-                return Err(format!("tile type {}: part ({j}, {i}) does not match its neighbours", ty.id));
+                return Err(format!("tile type {}: part ({j}, {i}) does not match its neighbours", ty.id).into());
             }
             let density = geometry_density(plan, p.edges, p.shape)
                 .map_err(|why| format!("tile type {}: part ({j}, {i}) shape: {why}", ty.id))?;
             if !close(p.density, ty.density[i * k + j]) || !close(p.density, density) {
-                return Err(format!("tile type {}: part ({j}, {i}) density is not its geometry's", ty.id));
+                return Err(format!("tile type {}: part ({j}, {i}) density is not its geometry's", ty.id).into());
             }
         }
     }
@@ -80,13 +81,13 @@ fn check_geometry(plan: &Plan, ty: &TileType) -> Result<(), String> {
 }
 
 /// Checks `plan`; the error says what is wrong and where.
-pub fn validate(plan: &Plan) -> Result<(), String> {
+pub fn validate(plan: &Plan) -> Result<(), Invalid> {
     if plan.format != FORMAT {
-        return Err(format!("format is {:?}, expected {FORMAT:?}", plan.format));
+        return Err(format!("format is {:?}, expected {FORMAT:?}", plan.format).into());
     }
     let (cols, rows) = (plan.grid.cols, plan.grid.rows);
     if cols == 0 || rows == 0 {
-        return Err(format!("grid {cols} x {rows} is empty"));
+        return Err(format!("grid {cols} x {rows} is empty").into());
     }
     let t = &plan.target;
     if t.cols != cols || t.rows != rows || Some(t.density.len()) != cols.checked_mul(rows) {
@@ -95,10 +96,11 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
             t.cols,
             t.rows,
             t.density.len()
-        ));
+        )
+        .into());
     }
     if let Some((i, d)) = t.density.iter().enumerate().find(|(_, d)| !(0.0..=1.0).contains(*d)) {
-        return Err(format!("target.density[{i}] = {} is not a density in [0, 1]", number(*d)));
+        return Err(format!("target.density[{i}] = {} is not a density in [0, 1]", number(*d)).into());
     }
     if let Some(m) = &t.mapping {
         let (lo, hi) = m.range;
@@ -107,33 +109,36 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
                 "target.mapping.range [{}, {}] must satisfy 0 <= lo < hi <= 1",
                 number(lo),
                 number(hi)
-            ));
+            )
+            .into());
         }
     }
     if !(2..=MAX_COLORS).contains(&plan.colors) || plan.edge_widths.len() != plan.colors {
-        return Err(format!("{} edge widths for {} colours (2 to {MAX_COLORS})", plan.edge_widths.len(), plan.colors));
+        return Err(
+            format!("{} edge widths for {} colours (2 to {MAX_COLORS})", plan.edge_widths.len(), plan.colors).into()
+        );
     }
     if let Some(w) = plan.edge_widths.iter().find(|w| !(**w > 0.0 && **w < 1.0)) {
-        return Err(format!("edge width {} is not within (0, 1) tile sides", number(*w)));
+        return Err(format!("edge width {} is not within (0, 1) tile sides", number(*w)).into());
     }
     let mut ids = HashSet::new();
     for ty in &plan.tile_types {
         if !ids.insert(ty.id.as_str()) {
-            return Err(format!("tile type {} is listed twice", ty.id));
+            return Err(format!("tile type {} is listed twice", ty.id).into());
         }
         let k = ty.size;
         let e = &ty.edges;
         if !(1..=MAX_K).contains(&k) {
-            return Err(format!("tile type {}: size {k} is not 1 to {MAX_K}", ty.id));
+            return Err(format!("tile type {}: size {k} is not 1 to {MAX_K}", ty.id).into());
         }
         if [&e.north, &e.east, &e.south, &e.west].iter().any(|v| v.len() != k) {
-            return Err(format!("tile type {}: edges must list {k} colours each", ty.id));
+            return Err(format!("tile type {}: edges must list {k} colours each", ty.id).into());
         }
         if [&e.north, &e.east, &e.south, &e.west].iter().any(|v| v.iter().any(|&c| c as usize >= plan.colors)) {
-            return Err(format!("tile type {}: edge colour out of range", ty.id));
+            return Err(format!("tile type {}: edge colour out of range", ty.id).into());
         }
         if ty.density.len() != k * k || ty.density.iter().any(|d| !(0.0..=1.0).contains(d)) {
-            return Err(format!("tile type {}: density must be {} values in [0, 1]", ty.id, k * k));
+            return Err(format!("tile type {}: density must be {} values in [0, 1]", ty.id, k * k).into());
         }
         check_geometry(plan, ty)?;
     }
@@ -148,17 +153,17 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
             .ok_or_else(|| format!("placement {pi} at ({}, {}) uses unknown type {}", p.col, p.row, p.type_id))?;
         let k = ty.size;
         if p.rotation > 3 {
-            return Err(format!("placement {pi}: rotation {} is not 0..3", p.rotation));
+            return Err(format!("placement {pi}: rotation {} is not 0..3", p.rotation).into());
         }
         if p.col.checked_add(k).is_none_or(|c| c > cols) || p.row.checked_add(k).is_none_or(|r| r > rows) {
-            return Err(format!("placement {pi} of {} at ({}, {}) leaves the grid", ty.id, p.col, p.row));
+            return Err(format!("placement {pi} of {} at ({}, {}) leaves the grid", ty.id, p.col, p.row).into());
         }
         let e = ty.edges.rotated(p.rotation);
         for i in 0..k {
             for j in 0..k {
                 let cell = (p.row + i) * cols + p.col + j;
                 if owner[cell] != usize::MAX {
-                    return Err(format!("cell ({}, {}) is covered twice", p.col + j, p.row + i));
+                    return Err(format!("cell ({}, {}) is covered twice", p.col + j, p.row + i).into());
                 }
                 owner[cell] = pi;
             }
@@ -169,27 +174,27 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
         }
     }
     if let Some(cell) = owner.iter().position(|&o| o == usize::MAX) {
-        return Err(format!("cell ({}, {}) is not covered", cell % cols, cell / cols));
+        return Err(format!("cell ({}, {}) is not covered", cell % cols, cell / cols).into());
     }
     for r in 0..rows {
         for c in 0..cols {
             let cell = r * cols + c;
             if c + 1 < cols && owner[cell] != owner[cell + 1] && edges[cell][1] != edges[cell + 1][3] {
-                return Err(format!("edge between ({c}, {r}) and ({}, {r}) does not match", c + 1));
+                return Err(format!("edge between ({c}, {r}) and ({}, {r}) does not match", c + 1).into());
             }
             if r + 1 < rows && owner[cell] != owner[cell + cols] && edges[cell][2] != edges[cell + cols][0] {
-                return Err(format!("edge between ({c}, {r}) and ({c}, {}) does not match", r + 1));
+                return Err(format!("edge between ({c}, {r}) and ({c}, {}) does not match", r + 1).into());
             }
         }
     }
     let types_listed = plan.tile_types.len();
     let used: HashSet<&str> = plan.placements.iter().map(|p| p.type_id.as_str()).collect();
     if used.len() != types_listed {
-        return Err(format!("{} tile types listed but {} placed", types_listed, used.len()));
+        return Err(format!("{} tile types listed but {} placed", types_listed, used.len()).into());
     }
     let sigma = plan.stats.sigma;
     if !(sigma.is_finite() && (0.0..=MAX_SIGMA).contains(&sigma)) {
-        return Err(format!("stats.sigma {sigma} must be in [0, {MAX_SIGMA}]"));
+        return Err(format!("stats.sigma {sigma} must be in [0, {MAX_SIGMA}]").into());
     }
     let s = compute_stats(plan);
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
@@ -200,7 +205,7 @@ pub fn validate(plan: &Plan) -> Result<(), String> {
         || !close(s.max_error, plan.stats.max_error)
         || plan.stats.perceived_error.is_some_and(|p| !close(p, s.perceived_error.unwrap_or(f64::NAN)))
     {
-        return Err(format!("stats differ from their recomputation {s:?}"));
+        return Err(format!("stats differ from their recomputation {s:?}").into());
     }
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! Outline of an elementary tile: edge segments, superellipse corner bites, optional central hole.
 
+use crate::Invalid;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
@@ -126,15 +127,17 @@ impl TileGeometry {
     /// Checks the fabrication rules of section 4.1 and the issue: edge segments at least
     /// `min_feature` wide and leaving white on both sides, bites that meet the edges perpendicularly,
     /// and for `ring` a hole at least `min_feature` across inside a ring at least `min_feature` wide.
-    pub fn check(&self, min_feature: f64) -> Result<(), String> {
+    pub fn check(&self, min_feature: f64) -> Result<(), Invalid> {
         for (edge, &w) in self.widths.iter().enumerate() {
             if !(w >= min_feature - 1e-12 && w <= 1.0 - 2.0 * min_feature) {
-                return Err(format!("edge {edge} width {w} outside [{min_feature}, {}]", 1.0 - 2.0 * min_feature));
+                return Err(
+                    format!("edge {edge} width {w} outside [{min_feature}, {}]", 1.0 - 2.0 * min_feature).into()
+                );
             }
         }
         let p = self.shape.exponent;
         if !(p > 1.0 && p.is_finite()) {
-            return Err(format!("bite exponent {p} must be finite and above 1"));
+            return Err(format!("bite exponent {p} must be finite and above 1").into());
         }
         match self.shape.rule {
             Rule::Cross if self.shape.hole_radius != 0.0 => Err("a cross tile has no hole".into()),
@@ -143,7 +146,7 @@ impl TileGeometry {
                 let r = self.shape.hole_radius;
                 let r_max = Self::max_hole_radius(self.widths, p, min_feature);
                 if 2.0 * r < min_feature - 1e-12 || r > r_max + 1e-12 {
-                    Err(format!("hole radius {r} outside [{}, {r_max}]", min_feature / 2.0))
+                    Err(format!("hole radius {r} outside [{}, {r_max}]", min_feature / 2.0).into())
                 } else {
                     Ok(())
                 }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::generate::{Generated, Generator, Request, generate, is_consistent};
 use super::{BoundaryClasses, TileSet};
+use crate::Invalid;
 use crate::matching::assign;
 use crate::matching::error::{GRADIENT, MAX_K, UNIFORM, Weights};
 
@@ -56,32 +57,32 @@ impl CombinedTile {
 
     /// Checks that the tile is a valid Wang tile made of RES tiles: internal edges match, the
     /// boundary carries the sides, and each density is its elementary tile's.
-    pub fn check(&self, set: &TileSet) -> Result<(), String> {
+    pub fn check(&self, set: &TileSet) -> Result<(), Invalid> {
         let k = self.k;
         if !(2..=MAX_K).contains(&k) {
-            return Err(format!("{}: size {k} is not 2 to {MAX_K}", self.id));
+            return Err(format!("{}: size {k} is not 2 to {MAX_K}", self.id).into());
         }
         if self.cells.len() != k * k || self.density.len() != k * k || self.variants.len() != k * k {
-            return Err(format!("{}: {} cells for a {k} x {k} tile", self.id, self.cells.len()));
+            return Err(format!("{}: {} cells for a {k} x {k} tile", self.id, self.cells.len()).into());
         }
         if self.patch.len() != k * k || !self.patch.iter().all(|d| (0.0..=1.0).contains(d)) {
-            return Err(format!("{}: patch must be {} densities in [0, 1]", self.id, k * k));
+            return Err(format!("{}: patch must be {} densities in [0, 1]", self.id, k * k).into());
         }
         if !(self.error.is_finite() && self.error >= 0.0) {
-            return Err(format!("{}: error {} must be a finite number, at least 0", self.id, self.error));
+            return Err(format!("{}: error {} must be a finite number, at least 0", self.id, self.error).into());
         }
         if self.cells.iter().flatten().chain(&self.sides).any(|&c| c as usize >= set.colors()) {
-            return Err(format!("{}: edge colour out of range", self.id));
+            return Err(format!("{}: edge colour out of range", self.id).into());
         }
         if !is_consistent(&self.cells, k, self.sides) {
-            return Err(format!("{}: internal edges do not match", self.id));
+            return Err(format!("{}: internal edges do not match", self.id).into());
         }
         for (c, (&t, &v)) in self.cells.iter().zip(&self.variants).enumerate() {
             let Some(&d) = set.tuple_densities(set.classes.index(t)).get(v as usize) else {
-                return Err(format!("{}: cell {c} has variant {v} of {}", self.id, set.variants()));
+                return Err(format!("{}: cell {c} has variant {v} of {}", self.id, set.variants()).into());
             };
             if (self.density[c] - d).abs() > 1e-9 {
-                return Err(format!("{}: cell {c} density is not its elementary tile's", self.id));
+                return Err(format!("{}: cell {c} density is not its elementary tile's", self.id).into());
             }
         }
         Ok(())

@@ -20,6 +20,7 @@ pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape, closest_shape_within};
 pub use widths::{reference_density, width_for_density};
 
 use crate::Error;
+use crate::Invalid;
 use crate::export::fab::FabProfile;
 use crate::limits::number;
 use crate::tile::TileGeometry;
@@ -119,25 +120,26 @@ struct TileSetFile {
 const FORMAT: &str = "wangfab-tileset/1";
 
 /// The parameters of a tile set file, field by field (a built set has checked them already).
-fn check_params(p: &TileSetParams) -> Result<(), String> {
+fn check_params(p: &TileSetParams) -> Result<(), Invalid> {
     let (lo, hi) = p.density_range;
     if !(2..=6).contains(&p.colors) {
-        return Err(format!("colors {} must be 2 to 6", p.colors));
+        return Err(format!("colors {} must be 2 to 6", p.colors).into());
     }
     if !(0.0 < lo && lo < hi && hi < 1.0) {
-        return Err(format!("density_range [{}, {}] must satisfy 0 < lo < hi < 1", number(lo), number(hi)));
+        return Err(format!("density_range [{}, {}] must satisfy 0 < lo < hi < 1", number(lo), number(hi)).into());
     }
     if !(p.min_feature > 0.0 && p.min_feature < 0.25) {
-        return Err(format!("min_feature {} must be within (0, 0.25) tile sides", number(p.min_feature)));
+        return Err(format!("min_feature {} must be within (0, 0.25) tile sides", number(p.min_feature)).into());
     }
     if !(EXPONENT_MIN..=EXPONENT_MAX).contains(&p.default_exponent) {
         return Err(format!(
             "default_exponent {} must be {EXPONENT_MIN} to {EXPONENT_MAX}",
             number(p.default_exponent)
-        ));
+        )
+        .into());
     }
     if !(1..=MAX_VARIANTS).contains(&p.variants) {
-        return Err(format!("variants {} must be 1 to {MAX_VARIANTS}", p.variants));
+        return Err(format!("variants {} must be 1 to {MAX_VARIANTS}", p.variants).into());
     }
     Ok(())
 }
@@ -146,7 +148,7 @@ impl TileSet {
     /// Builds the palette by bisection and the RES by Hungarian matching.
     pub fn build(mut params: TileSetParams) -> Result<TileSet, Error> {
         if let Some(fab) = params.fab.clone() {
-            fab.validate().map_err(Error::Param)?;
+            fab.validate()?;
             let lim = fab.limits();
             params.min_feature = params.min_feature.max(lim.min_feature);
             // The thinnest colour is the thinnest edge that carries a joint.
@@ -308,7 +310,7 @@ impl TileSet {
             if t.variants.is_empty() {
                 t.variants = vec![0; t.cells.len()];
             }
-            t.check(&set).map_err(bad)?;
+            t.check(&set).map_err(|e| bad(e.0))?;
         }
         set.combined = file.combined;
         Ok(set)

@@ -75,7 +75,7 @@ pub fn allocate(
     }
     let mut best = best.ok_or_else(|| {
         let classes = class_count(params.colors);
-        Error::Param(format!("--max-types {budget} is below the {classes} elementary types of the tile set"))
+        Error::Param(format!("max_types {budget} is below the {classes} elementary types of the tile set"))
     })?;
     best.tried = tried;
     Ok(best)

@@ -27,18 +27,17 @@ use crate::tileset::generate::Generator;
 use crate::tileset::{CombinedTile, TileSet, rotate};
 
 /// The tiling pipeline (see the module docs).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Strategy {
     /// Large tiles best-error-first (or `--order`), free unit edges by the global optimiser.
     Optimize,
     /// The paper's pipeline: large tiles in raster order, elementary tiles by the scanline greedy.
-    #[value(alias = "scanline")]
     Paper,
 }
 
 /// The order in which a level visits its superpixels.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Order {
     /// Superpixels with the smallest best error first (ties in raster order).

@@ -19,7 +19,7 @@ use crate::plan::{blur, gaussian_taps, tap_norms};
 use crate::tileset::TileSet;
 
 /// What the tiler minimises at the elementary level.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Objective {
     /// The mean |target - density| over cells (the paper's).

@@ -125,7 +125,7 @@ impl Viewer {
     pub fn open_path(&mut self, path: &Path) {
         self.path_field = path.display().to_string();
         match open(path) {
-            Err(e) => self.status = e,
+            Err(e) => self.status = e.to_string(),
             Ok(source) => {
                 self.recent.add(path);
                 self.status = format!("opened {}", path.display());
@@ -156,7 +156,7 @@ impl Viewer {
                         self.show(Arc::new(scene), false, Times::new());
                         self.start_sweep();
                     }
-                    Err(e) => self.status = e,
+                    Err(e) => self.status = e.to_string(),
                 }
             }
             Source::TileSet(set) => {
@@ -369,12 +369,15 @@ impl Viewer {
         let dir = PathBuf::from(self.export_dir.trim());
         let written = match self.mode {
             Mode::Halftone => match &self.scene {
-                Some(scene) => write_plan_files(scene, &dir),
-                None => Err("nothing to export: open an image or a plan first".into()),
+                Some(scene) => write_plan_files(scene, &dir).map_err(|e| e.to_string()),
+                None => Err("nothing to export: open an image or a plan first".to_string()),
             },
             Mode::Brick => match &self.brick.answer {
-                super::brick::Answer::Solved(board) => write_board_files(board, &dir),
-                _ => self.brick.board().and_then(|b| write_board_files(&b, &dir)),
+                super::brick::Answer::Solved(board) => write_board_files(board, &dir).map_err(|e| e.to_string()),
+                _ => match self.brick.board() {
+                    Ok(b) => write_board_files(&b, &dir).map_err(|e| e.to_string()),
+                    Err(e) => Err(e.to_string()),
+                },
             },
         };
         self.status = match written {
@@ -395,7 +398,7 @@ impl Viewer {
                     files.len(),
                     dir.display()
                 ),
-                Err(e) => e,
+                Err(e) => e.to_string(),
             },
             _ => "cut files need a tiled plan (halftone mode)".into(),
         };
@@ -406,7 +409,7 @@ impl Viewer {
         if let Some(image) = image {
             let dest = Path::new(self.export_dir.trim()).join("screenshot.png");
             let made = std::fs::create_dir_all(Path::new(self.export_dir.trim())).map_err(|e| e.to_string());
-            self.status = match made.and_then(|_| write_image(&image, &dest)) {
+            self.status = match made.and_then(|_| write_image(&image, &dest).map_err(|e| e.to_string())) {
                 Ok(()) => format!("wrote {}", dest.display()),
                 Err(e) => format!("{}: {e}", dest.display()),
             };

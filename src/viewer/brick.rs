@@ -4,7 +4,7 @@
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Ui, vec2};
 
-use crate::brick::{Board, BoundaryLeg, Cell, Tile, solve};
+use crate::brick::{Board, BoardError, BoundaryLeg, Cell, Tile, solve};
 
 /// What a stroke paints.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -101,15 +101,14 @@ impl BrickEditor {
     }
 
     /// The current cells as a board, if valid.
-    pub fn board(&self) -> Result<Board, String> {
+    pub fn board(&self) -> Result<Board, BoardError> {
         Board::new(self.cols, self.rows, self.colors, self.periodic, &self.cells, self.boundary.clone())
-            .map_err(|e| e.to_string())
     }
 
     /// Solves the board as it stands.
     pub fn solve(&mut self) {
         self.answer = match self.board() {
-            Err(e) => Answer::Invalid(e),
+            Err(e) => Answer::Invalid(e.to_string()),
             Ok(board) => match solve(&board, self.seed) {
                 Ok(solved) => Answer::Solved(solved),
                 Err(u) => {

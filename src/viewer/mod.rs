@@ -28,7 +28,7 @@ pub use app::{Mode, Viewer, ViewerOptions};
 use crate::gpu::GpuContext;
 
 /// Opens the window and runs until it is closed.
-pub fn run(options: ViewerOptions) -> Result<(), String> {
+pub fn run(options: ViewerOptions) -> Result<(), eframe::Error> {
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default().with_title("wangfab").with_inner_size([1280.0, 800.0]),
         renderer: eframe::Renderer::Wgpu,
@@ -46,5 +46,4 @@ pub fn run(options: ViewerOptions) -> Result<(), String> {
             Ok(Box::new(Viewer::new(ViewerOptions { gpu, ..options })))
         }),
     )
-    .map_err(|e| format!("cannot open the window: {e}"))
 }

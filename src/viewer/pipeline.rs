@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 
 use super::cache::CachingScorer;
 use super::params::{Aim, Params};
+use crate::Error;
 use crate::density::{DensityMap, Field, Mapping, RangeMode, density_map};
 use crate::export::{CellTiles, render_cells};
 use crate::gpu::{CpuReason, DeviceChoice, GpuContext, Place};
@@ -52,7 +53,7 @@ pub struct Scene {
 
 impl Scene {
     /// The scene of a validated plan.
-    pub fn new(plan: Plan, psi: Option<f64>, levels: Vec<LevelReport>) -> Result<Scene, String> {
+    pub fn new(plan: Plan, psi: Option<f64>, levels: Vec<LevelReport>) -> Result<Scene, Error> {
         let tiles = render_cells(&plan)?;
         let densities = cell_densities(&plan);
         let cols = plan.grid.cols;
@@ -104,14 +105,14 @@ impl Tiler {
         self.sets.clear();
     }
 
-    fn set(&mut self, sizes: &[usize], seed: u64) -> Result<Arc<TileSet>, String> {
+    fn set(&mut self, sizes: &[usize], seed: u64) -> Result<Arc<TileSet>, Error> {
         let key = (sizes.to_vec(), seed);
         if let Some(s) = self.sets.get(&key) {
             return Ok(s.clone());
         }
         let mut set = match &self.base {
             Some(b) => b.clone(),
-            None => TileSet::build(Default::default()).map_err(|e| e.to_string())?,
+            None => TileSet::build(Default::default())?,
         };
         set.add_rcs(sizes, Generator::Exact, seed);
         let set = Arc::new(set);
@@ -120,15 +121,14 @@ impl Tiler {
     }
 
     /// The caching scorer for `device` and the line naming where matching runs.
-    fn scorer(&mut self, device: DeviceChoice) -> Result<usize, String> {
+    fn scorer(&mut self, device: DeviceChoice) -> Result<usize, Error> {
         if let Some(i) = self.scorers.iter().position(|(d, _, _)| *d == device) {
             return Ok(i);
         }
         let place = Place::choose(device, || match &self.gpu {
             Some(gpu) => Ok(gpu.clone()),
             None => GpuContext::request().map(Arc::new),
-        })
-        .map_err(|e| e.to_string())?;
+        })?;
         let inner = place.scorer();
         let line = match &place {
             Place::Gpu(gpu) => format!("matching on {}", gpu.describe()),
@@ -145,7 +145,7 @@ impl Tiler {
     }
 
     /// Tiles `input` with `params`, at `cols` columns (the panel's, or fewer for a preview).
-    pub fn tile(&mut self, input: &Input, params: &Params, cols: usize) -> Result<(Scene, Times), String> {
+    pub fn tile(&mut self, input: &Input, params: &Params, cols: usize) -> Result<(Scene, Times), Error> {
         let mut times = Times::new();
         let mut clock = Instant::now();
         let mut lap = |times: &mut Times, name| {
@@ -170,7 +170,7 @@ impl Tiler {
             Aim::Psi => tile_at(&set, &map, mapping, &opts, scorer, params.psi),
             // A piece budget: the rate-distortion tiler (issue 12), as `wangfab tile --target-pieces`.
             Aim::Pieces(n) => {
-                let r = tile_rd(&set, &map, mapping, &opts, scorer, RdAim::Pieces(n)).map_err(|e| e.to_string())?;
+                let r = tile_rd(&set, &map, mapping, &opts, scorer, RdAim::Pieces(n))?;
                 Tiled { psi: f64::NAN, plan: r.plan, levels: Vec::new() }
             }
             Aim::Error(e) => search_psi(&set, &map, mapping, &opts, scorer, PsiTarget::Error(e)),

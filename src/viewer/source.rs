@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use crate::Error;
 use crate::brick::Board;
 use crate::density::{DensityMap, Field, LoadOptions, Mapping, RangeMode, load_field};
 use crate::plan::{Plan, validate};
@@ -24,28 +25,28 @@ pub enum Source {
 const MAX_JSON: u64 = 1 << 30;
 
 /// Opens `path`; the error is one line naming the file and the problem.
-pub fn open(path: &Path) -> Result<Source, String> {
-    let name = path.display();
+pub fn open(path: &Path) -> Result<Source, Error> {
+    let bad = |why: String| Error::Input { path: path.to_path_buf(), why };
     let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
     if !is_json {
-        return load_field(path, LoadOptions::default()).map(Source::Field).map_err(|e| e.to_string());
+        return load_field(path, LoadOptions::default()).map(Source::Field);
     }
-    let len = std::fs::metadata(path).map_err(|e| format!("{name}: {e}"))?.len();
+    let len = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?.len();
     if len > MAX_JSON {
-        return Err(format!("{name}: {len} bytes is too large a document"));
+        return Err(bad(format!("{len} bytes is too large a document")));
     }
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
-    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{name}: not JSON: {e}"))?;
+    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
     match value.get("format").and_then(|f| f.as_str()) {
         Some(crate::plan::FORMAT) => {
-            let plan: Plan = serde_json::from_value(value).map_err(|e| format!("{name}: not a plan: {e}"))?;
-            validate(&plan).map_err(|e| format!("{name}: invalid plan: {e}"))?;
+            let plan: Plan = serde_json::from_value(value).map_err(|e| bad(format!("not a plan: {e}")))?;
+            validate(&plan).map_err(|e| bad(format!("invalid plan: {e}")))?;
             Ok(Source::Plan(Box::new(plan)))
         }
         Some(crate::brick::io::FORMAT) => {
-            crate::brick::io::read_board(&text).map(Source::Board).map_err(|e| format!("{name}: {e}"))
+            crate::brick::io::read_board(&text).map(Source::Board).map_err(|e| bad(e.to_string()))
         }
-        _ => TileSet::from_json(path, &text).map(|s| Source::TileSet(Box::new(s))).map_err(|e| e.to_string()),
+        _ => TileSet::from_json(path, &text).map(|s| Source::TileSet(Box::new(s))),
     }
 }
 
@@ -64,13 +65,13 @@ mod tests {
     fn bad_files_are_one_line_errors() {
         let dir = tempfile::tempdir().unwrap();
         let missing = open(&dir.path().join("missing.png")).err().unwrap();
-        assert!(missing.contains("missing.png"), "{missing}");
+        assert!(missing.to_string().contains("missing.png"), "{missing}");
         let junk = dir.path().join("junk.json");
         std::fs::write(&junk, "{ not json").unwrap();
-        assert!(open(&junk).err().unwrap().contains("not JSON"));
+        assert!(open(&junk).err().unwrap().to_string().contains("not JSON"));
         let other = dir.path().join("other.json");
         std::fs::write(&other, r#"{"format": "wangfab-plan/1"}"#).unwrap();
-        assert!(open(&other).err().unwrap().contains("not a plan"));
+        assert!(open(&other).err().unwrap().to_string().contains("not a plan"));
         let png = dir.path().join("not.png");
         std::fs::write(&png, b"not a png").unwrap();
         assert!(open(&png).is_err());

@@ -252,7 +252,7 @@ impl Job {
         let device = tiler.device_line(params.device).unwrap_or_default().to_string();
         self.reply(match result {
             Ok((scene, times)) => Reply::Tiled { generation, preview: false, scene: Arc::new(scene), times, device },
-            Err(why) => Reply::Failed { generation, why },
+            Err(why) => Reply::Failed { generation, why: why.to_string() },
         });
     }
 }

@@ -6,11 +6,11 @@ mod pareto;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::device::DeviceArg;
+use super::choices::{DeviceArg, ValuesArg};
 use super::multiscale::MultiScaleArgs;
 use super::tile::load_grid;
 use super::tileset::TileSetOpts;
-use wangfab::density::{InputValues, Mapping, RangeMode, density_map};
+use wangfab::density::{Mapping, RangeMode, density_map};
 use wangfab::export::{Staged, SweepPoint, write_sweep_plot};
 use wangfab::tiling::tile_at;
 
@@ -33,8 +33,8 @@ pub struct SweepArgs {
     pub pieces: Option<String>,
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    #[arg(long, value_enum, default_value_t = InputValues::Auto)]
-    pub values: InputValues,
+    #[arg(long, value_enum, default_value_t = ValuesArg::Auto)]
+    pub values: ValuesArg,
     /// Where the matching kernel runs.
     #[arg(long, value_enum, default_value_t = DeviceArg::Auto)]
     pub device: DeviceArg,
@@ -75,7 +75,7 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         return pareto::run(&args, args.types.as_deref(), &parse_pieces(pieces)?);
     }
     let psis = parse_range(&args.psi)?;
-    let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows, args.memory.max_memory)?;
+    let (field, rows) = load_grid(&args.image, args.values.into(), args.cols, args.rows, args.memory.max_memory)?;
     let opts = args.multiscale.options(&args.tileset, psis[0], args.cols, rows)?;
     let set = args.tileset.load_or_build()?;
     let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };

@@ -31,7 +31,7 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
     if types.is_some_and(|t| t.is_empty() || t.contains(&0)) {
         anyhow::bail!("--types {:?} must list budgets of at least 1 type", types.unwrap_or_default());
     }
-    let (field, rows) = load_grid(&args.image, args.values, args.cols, args.rows, args.memory.max_memory)?;
+    let (field, rows) = load_grid(&args.image, args.values.into(), args.cols, args.rows, args.memory.max_memory)?;
     let engine = args.multiscale.engine(None);
     let opts = args.multiscale.options(&args.tileset, 0.0, args.cols, rows)?;
     let p_min = least_pieces(args.cols, rows, &opts.sizes, opts.keep_fine.as_deref());
@@ -41,7 +41,7 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
     wangfab::export::check_writable(&args.out)?;
     let (scorer, device_line) = crate::cli::device::scorer(args.device)?;
     println!("wangfab: {device_line}");
-    let generator = (args.tileset.generator, args.tileset.seed);
+    let generator = (args.tileset.generator.into(), args.tileset.seed);
     let mut budgets: Vec<Option<usize>> = match types {
         Some(t) => t.iter().map(|&t| Some(t)).collect(),
         None => vec![None],

@@ -10,7 +10,7 @@ use super::svg::{escape, num};
 use crate::plan::Plan;
 
 /// Paper sizes, portrait.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Page {
     A4,
     A3,

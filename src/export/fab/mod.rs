@@ -127,31 +127,31 @@ impl ExportOptions {
     pub fn validate(&self) -> Result<(), Error> {
         let bad = |m: String| Err(Error::Param(m));
         for (name, v) in [
-            ("--tile-mm", self.tile_mm),
-            ("--joint-mm", self.joint_mm),
-            ("--min-feature-mm", self.min_feature_mm),
-            ("--thickness-mm", self.thickness_mm),
-            ("--spacing-mm", self.spacing_mm),
-            ("--sheet-mm width", self.sheet_mm[0]),
-            ("--sheet-mm height", self.sheet_mm[1]),
+            ("tile_mm", self.tile_mm),
+            ("joint_mm", self.joint_mm),
+            ("min_feature_mm", self.min_feature_mm),
+            ("thickness_mm", self.thickness_mm),
+            ("spacing_mm", self.spacing_mm),
+            ("sheet_mm width", self.sheet_mm[0]),
+            ("sheet_mm height", self.sheet_mm[1]),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(format!("{name} {} must be a positive number", number(v)));
             }
         }
-        for (name, v) in [("--kerf-mm", self.kerf_mm), ("--clearance-mm", self.clearance_mm)] {
+        for (name, v) in [("kerf_mm", self.kerf_mm), ("clearance_mm", self.clearance_mm)] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(format!("{name} {} must be zero or a positive number", number(v)));
             }
         }
         // Physical bounds: a tile a hand can hold, a sheet a cutter takes, a plate, not a wall.
         for (name, v, max) in [
-            ("--tile-mm", self.tile_mm, MAX_TILE_MM),
-            ("--thickness-mm", self.thickness_mm, MAX_THICKNESS_MM),
-            ("--sheet-mm width", self.sheet_mm[0], MAX_SHEET_MM),
-            ("--sheet-mm height", self.sheet_mm[1], MAX_SHEET_MM),
-            ("--min-feature-mm", self.min_feature_mm, self.tile_mm / 4.0),
-            ("--spacing-mm", self.spacing_mm, self.sheet_mm[0].min(self.sheet_mm[1]) / 4.0),
+            ("tile_mm", self.tile_mm, MAX_TILE_MM),
+            ("thickness_mm", self.thickness_mm, MAX_THICKNESS_MM),
+            ("sheet_mm width", self.sheet_mm[0], MAX_SHEET_MM),
+            ("sheet_mm height", self.sheet_mm[1], MAX_SHEET_MM),
+            ("min_feature_mm", self.min_feature_mm, self.tile_mm / 4.0),
+            ("spacing_mm", self.spacing_mm, self.sheet_mm[0].min(self.sheet_mm[1]) / 4.0),
         ] {
             if v > max {
                 return bad(format!("{name} {} is over {} mm", number(v), number(max)));
@@ -159,23 +159,23 @@ impl ExportOptions {
         }
         if self.kerf_mm > self.min_feature_mm {
             return bad(format!(
-                "--kerf-mm {} is wider than --min-feature-mm {}: the cut would burn away the finest parts",
+                "kerf_mm {} is wider than min_feature_mm {}: the cut would burn away the finest parts",
                 self.kerf_mm, self.min_feature_mm
             ));
         }
         if self.spacing_mm < self.kerf_mm {
-            return bad(format!("--spacing-mm {} must be at least the kerf ({})", self.spacing_mm, self.kerf_mm));
+            return bad(format!("spacing_mm {} must be at least the kerf ({})", self.spacing_mm, self.kerf_mm));
         }
         if self.clearance_mm >= self.joint_mm / 4.0 {
             return bad(format!(
-                "--clearance-mm {} must be under a quarter of --joint-mm {}",
+                "clearance_mm {} must be under a quarter of joint_mm {}",
                 self.clearance_mm, self.joint_mm
             ));
         }
         let reach = TAB_REACH * self.joint_mm;
         if reach > self.tile_mm / 4.0 {
             return bad(format!(
-                "--joint-mm {} is too large for {} mm tiles: its tabs would reach {reach} mm, over a quarter of the tile",
+                "joint_mm {} is too large for {} mm tiles: its tabs would reach {reach} mm, over a quarter of the tile",
                 self.joint_mm, self.tile_mm
             ));
         }
@@ -187,7 +187,7 @@ impl ExportOptions {
         let widest = plan.edge_widths.iter().copied().fold(0.0, f64::max) * self.tile_mm;
         if 2.0 * TAB_ROOM * self.joint_mm > widest {
             return Err(Error::Param(format!(
-                "--joint-mm {} is larger than the edges: a tab needs {} mm of segment, the widest is {} mm",
+                "joint_mm {} is larger than the edges: a tab needs {} mm of segment, the widest is {} mm",
                 self.joint_mm,
                 2.0 * TAB_ROOM * self.joint_mm,
                 svg::num(widest)
@@ -261,14 +261,14 @@ pub fn piece_outlines(plan: &Plan, opts: &ExportOptions) -> Result<Vec<PieceOutl
 /// The outline sizes of a plan's export: the options' sizes and the joint chosen for each edge
 /// width of the plan (see [`choose_joints`]).
 pub fn plan_outline_params(plan: &Plan, opts: &ExportOptions) -> Result<OutlineParams, Error> {
-    let cells = render_cells(plan).map_err(Error::Param)?;
+    let cells = render_cells(plan)?;
     let mut params = opts.outline_params();
     params.joints = joint::choose(&cells.geometries, &params, opts.min_feature_mm, opts.kerf_mm);
     Ok(params)
 }
 
 fn outlines_and_params(plan: &Plan, opts: &ExportOptions) -> Result<(Vec<PieceOutline>, OutlineParams), Error> {
-    let cells = render_cells(plan).map_err(Error::Param)?;
+    let cells = render_cells(plan)?;
     let mut params = opts.outline_params();
     params.joints = joint::choose(&cells.geometries, &params, opts.min_feature_mm, opts.kerf_mm);
     let mut at = 0;
@@ -434,7 +434,7 @@ fn export_into(
     }
     let footprints: Vec<(DVec2, DVec2)> = files.iter().map(|f| f.report.footprint).collect();
     let sheet = DVec2::new(opts.sheet_mm[0], opts.sheet_mm[1]);
-    let sheets = pack(&footprints, &counts, sheet, opts.spacing_mm).map_err(Error::Param)?;
+    let sheets = pack(&footprints, &counts, sheet, opts.spacing_mm)?;
     let ids: Vec<&str> = files.iter().map(|f| f.report.id.as_str()).collect();
     let paths: Vec<String> = files.iter().map(|f| f.path.clone()).collect();
     let labels: Vec<Label> = files.iter().map(|f| f.report.label).collect();

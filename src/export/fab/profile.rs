@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::joint::{JointKind, TAB_REACH, choose};
 use super::outline::OutlineParams;
+use crate::Invalid;
 use crate::tile::{Shape, TileGeometry};
 
 /// The sizes (mm) of one way of making the tiles.
@@ -101,27 +102,28 @@ impl FabProfile {
     }
 
     /// Checks the sizes on their own.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Invalid> {
         for (name, v) in [
-            ("--tile-mm", self.tile_mm),
-            ("--joint-mm", self.joint_mm),
-            ("--min-feature-mm", self.min_feature_mm),
-            ("--thickness-mm", self.thickness_mm),
+            ("tile_mm", self.tile_mm),
+            ("joint_mm", self.joint_mm),
+            ("min_feature_mm", self.min_feature_mm),
+            ("thickness_mm", self.thickness_mm),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} {v} must be a positive number"));
+                return Err(format!("{name} {v} must be a positive number").into());
             }
         }
-        for (name, v) in [("--kerf-mm", self.kerf_mm), ("--clearance-mm", self.clearance_mm)] {
+        for (name, v) in [("kerf_mm", self.kerf_mm), ("clearance_mm", self.clearance_mm)] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} {v} must be zero or a positive number"));
+                return Err(format!("{name} {v} must be zero or a positive number").into());
             }
         }
         if TAB_REACH * self.joint_mm + self.band_mm() > self.tile_mm / 4.0 {
             return Err(format!(
                 "profile {}: {} mm tiles are too small for {} mm joints and {} mm features",
                 self.name, self.tile_mm, self.joint_mm, self.min_feature_mm
-            ));
+            )
+            .into());
         }
         Ok(())
     }

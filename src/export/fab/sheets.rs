@@ -7,6 +7,7 @@ use std::fmt::Write;
 use glam::DVec2;
 
 use super::svg::{self, Label, cut_group_open, engrave_group, num};
+use crate::Invalid;
 
 /// One piece on a sheet: its type (index into the plan's types), where its square's top-left
 /// corner lies (mm, y down) and the box it takes, cut path and label included.
@@ -25,7 +26,7 @@ pub fn pack(
     counts: &[usize],
     sheet: DVec2,
     spacing: f64,
-) -> Result<Vec<Vec<SheetPiece>>, String> {
+) -> Result<Vec<Vec<SheetPiece>>, Invalid> {
     let mut order: Vec<usize> = (0..footprints.len()).filter(|&t| counts[t] > 0).collect();
     let size = |t: usize| footprints[t].1 - footprints[t].0;
     order.sort_by(|&a, &b| size(b).y.total_cmp(&size(a).y).then(a.cmp(&b)));
@@ -41,7 +42,8 @@ pub fn pack(
                 num(sheet.x),
                 num(sheet.y),
                 num(spacing)
-            ));
+            )
+            .into());
         }
         for _ in 0..counts[t] {
             if x + s.x > sheet.x - spacing {

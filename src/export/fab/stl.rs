@@ -6,6 +6,7 @@
 use glam::{DVec2, DVec3};
 
 use super::outline::{PieceOutline, signed_area};
+use crate::Invalid;
 
 /// The boundaries in y-up millimetres (the square at `[0, side]^2`), outer first and
 /// counter-clockwise, without repeated points or points exactly in line with their neighbours
@@ -33,7 +34,7 @@ fn rings(o: &PieceOutline) -> Vec<Vec<DVec2>> {
 }
 
 /// The STL of `o` extruded to `thickness` mm; `name` goes into the header.
-pub fn extrude(o: &PieceOutline, thickness: f64, name: &str) -> Result<Vec<u8>, String> {
+pub fn extrude(o: &PieceOutline, thickness: f64, name: &str) -> Result<Vec<u8>, Invalid> {
     let rings = rings(o);
     let mut flat = Vec::new();
     let mut holes = Vec::new();

@@ -15,7 +15,7 @@ use crate::matching::error::{Weights, error_scale, gradients, patch_error, quant
 use crate::tileset::TileSet;
 
 /// Which k x k generator builds combined tiles.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Generator {
     /// Exact for E_avg and E_max, then local refinement of Eq. 1.
