@@ -9,6 +9,7 @@
 
 pub mod brick;
 pub mod density;
+pub mod edgefield;
 pub mod export;
 pub mod gpu;
 pub mod input;

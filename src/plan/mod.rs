@@ -8,6 +8,7 @@
 //! - Matching: the east colour of a cell equals the west colour of its right neighbour, the south
 //!   colour the north colour of the cell below.
 
+mod fab_profile;
 mod perceived;
 mod stats;
 mod validate;
@@ -16,6 +17,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+pub use fab_profile::FabProfile;
 pub use perceived::{blur, gaussian_taps, perceived_error, tap_norms};
 pub use stats::{cell_densities, compute_stats};
 pub use validate::{MAX_EXPONENT, validate};
@@ -38,7 +40,7 @@ pub struct Plan {
     /// The fabrication profile the plan's tile set was built for, if any (`wangfab export` checks
     /// the plan against the profile it exports with).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fab: Option<crate::export::fab::FabProfile>,
+    pub fab: Option<FabProfile>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

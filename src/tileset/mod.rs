@@ -2,6 +2,7 @@
 
 mod classes;
 mod combined;
+mod edge_cost;
 pub mod cost;
 pub mod generate;
 mod res;
@@ -13,6 +14,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use classes::{BoundaryClasses, class_count, rotate, rotate_cw};
+pub use edge_cost::DensityCost;
 pub use combined::{
     CombinedTile, Origin, PatchSet, REPLICATION, build_rcs, match_patches, replicated_slots, representative_patches,
 };

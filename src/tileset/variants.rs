@@ -28,7 +28,12 @@ use super::res::closest_shape_within;
 use super::{BoundaryClasses, ElementaryTile, TileSet, TileSetParams};
 use crate::density::DensityMap;
 use crate::tile::TileGeometry;
-use crate::tiling::{DensityCost, OptimizeOptions, optimize_edges, scanline_edges};
+use super::DensityCost;
+use crate::edgefield::{OptimizeOptions, optimize_edges, scanline_edges};
+
+/// The optimiser settings of the training tilings, fixed here so that tuning the tiler's defaults
+/// never changes a tile set that is meant to be reproducible.
+const TRAINING: OptimizeOptions = OptimizeOptions { max_sweeps: 30, min_gain: 1e-3 };
 
 /// Lloyd rounds at most; they stop earlier once a round gains less than [`MIN_GAIN`].
 const ROUNDS: usize = 12;
@@ -91,7 +96,7 @@ pub fn build_variants(
     let mut edges = scanline_edges(&DensityCost::new(&set, &map), colors, map.cols, map.rows, None);
     let mut best: Option<(f64, Vec<ElementaryTile>)> = None;
     for _ in 0..ROUNDS {
-        edges = optimize_edges(&DensityCost::new(&set, &map), colors, None, edges, &OptimizeOptions::default());
+        edges = optimize_edges(&DensityCost::new(&set, &map), colors, None, edges, &TRAINING);
         let mut covered: Vec<Vec<f64>> = vec![Vec::new(); n];
         let mut total = 0.0;
         for r in 0..map.rows {

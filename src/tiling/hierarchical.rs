@@ -14,9 +14,9 @@ use serde::{Deserialize, Serialize};
 
 use super::budget::within_budget;
 use super::dynamic::{DynamicParams, generate_dynamic};
-use super::optimize::{Constraints, DensityCost, FREE, OptimizeOptions, optimize_edges};
+use crate::edgefield::{Constraints, FREE, OptimizeOptions, optimize_edges, scanline_edges};
+use crate::tileset::DensityCost;
 use super::perceived::{Objective, refine_perceived};
-use super::scanline::scanline_edges;
 use super::{EdgeGrid, combined_type, elementary_placements, elementary_type, finish_plan, nearest_variants};
 use crate::density::{DensityMap, Mapping};
 use crate::matching::error::{LEVELS, error_scale, gradients, quantise};

@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::EdgeGrid;
-use super::optimize::{Constraints, FREE};
+use crate::edgefield::{Constraints, FREE};
 use crate::density::DensityMap;
 use crate::plan::{blur, gaussian_taps, tap_norms};
 use crate::tileset::TileSet;

@@ -43,7 +43,8 @@ pub use joint::{
 pub use outline::{
     Contour, OutlineParams, PieceOutline, piece_outline, piece_outline_with, point_segment, signed_area,
 };
-pub use profile::{FabLimits, FabProfile};
+pub use crate::plan::FabProfile;
+pub use profile::FabLimits;
 pub use sheets::{SheetPiece, def_id, pack};
 pub use svg::{CUT_COLOUR, ENGRAVE_COLOUR, Label, path_data};
 

@@ -4,25 +4,12 @@
 //! set to 3mm ... such that the joint can be fabricated"), recorded in the plan, and checked again
 //! by the export.
 
-use serde::{Deserialize, Serialize};
 
 use super::joint::{JointKind, TAB_REACH, choose};
 use super::outline::OutlineParams;
 use crate::Invalid;
+use crate::plan::FabProfile;
 use crate::tile::{Shape, TileGeometry};
-
-/// The sizes (mm) of one way of making the tiles.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FabProfile {
-    /// The named profile it starts from (see [`FabProfile::NAMES`]).
-    pub name: String,
-    pub tile_mm: f64,
-    pub kerf_mm: f64,
-    pub min_feature_mm: f64,
-    pub clearance_mm: f64,
-    pub joint_mm: f64,
-    pub thickness_mm: f64,
-}
 
 /// Steps (mm) of the search for the thinnest edge that carries a joint.
 const WIDTH_STEP: f64 = 0.25;

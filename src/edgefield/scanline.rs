@@ -1,9 +1,7 @@
 //! The paper's greedy single-scale tiling: raster order, each cell choosing its free edges.
 
 use super::EdgeGrid;
-use super::optimize::{CellCost, Constraints, DensityCost, FREE};
-use crate::density::DensityMap;
-use crate::tileset::TileSet;
+use super::optimize::{CellCost, Constraints, FREE};
 
 /// Visits the active cells in raster order; each picks the colours of its edges that are neither
 /// fixed nor chosen by an earlier cell (east and south, plus north / west on the first row / column
@@ -55,9 +53,4 @@ pub fn scanline_edges<C: CellCost>(
     // Edges that touch no active cell (inside larger tiles) keep no meaning; give them colour 0.
     g.h.iter_mut().chain(g.v.iter_mut()).filter(|x| **x == FREE).for_each(|x| *x = 0);
     g
-}
-
-/// [`scanline_edges`] of the density error over a whole map.
-pub fn scanline(set: &TileSet, map: &DensityMap) -> EdgeGrid {
-    scanline_edges(&DensityCost::new(set, map), set.colors(), map.cols, map.rows, None)
 }

@@ -11,8 +11,6 @@
 use rayon::prelude::*;
 
 use super::EdgeGrid;
-use crate::density::DensityMap;
-use crate::tileset::TileSet;
 
 #[derive(Clone, Debug)]
 pub struct OptimizeOptions {
@@ -99,36 +97,9 @@ impl StripTables {
 }
 
 /// The error of a cell for each of its edge tuples (tuple index as in
-/// [`crate::tileset::BoundaryClasses::index`]); the tilers' objective is its sum over active cells.
+/// the tile set's boundary classes); the tilers' objective is its sum over active cells.
 pub trait CellCost: Sync {
     fn cost(&self, c: usize, r: usize, tuple: usize) -> f32;
-}
-
-/// |target - density of the elementary tile the edges select|: with interior variants, of the
-/// variant nearest the target (tiles of one class are interchangeable, issue 8).
-pub struct DensityCost<'a> {
-    pub map: &'a DensityMap,
-    variants: usize,
-    /// Density of each variant per tuple index, at `tuple * variants + v`.
-    dens: Vec<f32>,
-}
-
-impl<'a> DensityCost<'a> {
-    pub fn new(set: &TileSet, map: &'a DensityMap) -> Self {
-        let dens = (0..set.colors().pow(4)).flat_map(|i| set.tuple_densities(i).iter().map(|&d| d as f32)).collect();
-        DensityCost { map, variants: set.variants(), dens }
-    }
-}
-
-impl CellCost for DensityCost<'_> {
-    #[inline]
-    fn cost(&self, c: usize, r: usize, tuple: usize) -> f32 {
-        let t = self.map.density[r * self.map.cols + c];
-        match self.variants {
-            1 => (t - self.dens[tuple]).abs(),
-            v => self.dens[tuple * v..][..v].iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs())),
-        }
-    }
 }
 
 /// Marks an edge of [`Constraints::fixed`] that the optimiser may choose.
@@ -322,7 +293,3 @@ pub fn optimize_edges<C: CellCost>(
     g
 }
 
-/// The single-scale optimiser: [`optimize_edges`] of the density error, from `start`.
-pub fn optimize(set: &TileSet, map: &DensityMap, start: EdgeGrid, opts: &OptimizeOptions) -> EdgeGrid {
-    optimize_edges(&DensityCost::new(set, map), set.colors(), None, start, opts)
-}
