@@ -6,6 +6,33 @@
 //!   Hungarian matching ([`matching`]), density maps ([`density`]), tilings ([`tiling`]), the plan
 //!   ([`plan`]) and its renderings ([`export`]).
 //! - Derouet-Jourdan, Kaji, Mizoguchi, *A linear algorithm for Brick Wang tiling* ([`brick`]).
+//!
+//! The edge-field solvers that both tiling and tile-set training use are in [`edgefield`]; the GPU
+//! kernels, on a device the caller hands over or one of their own, in [`gpu`]. The command line
+//! (`src/cli`, the `cli` feature) and the viewer (the `viewer` feature) are built on this API;
+//! `examples/halftone.rs` runs the whole flow: image, plan, halftone, cut files.
+//!
+//! A plan of elementary tiles for a ramp of densities:
+//!
+//! ```
+//! use wangfab::density::{DensityMap, Mapping, RangeMode};
+//! use wangfab::matching::CpuScorer;
+//! use wangfab::plan::validate;
+//! use wangfab::tileset::{TileSet, TileSetParams};
+//! use wangfab::tiling::{MultiScaleOptions, tile_at};
+//!
+//! let set = TileSet::build(TileSetParams::default())?;
+//! // 16 x 8 cells, dark on the right.
+//! let ramp = (0..128).map(|i| 0.2 + 0.6 * (i % 16) as f32 / 15.0).collect();
+//! let map = DensityMap::new(16, 8, ramp);
+//! let mapping = Mapping { mode: RangeMode::Clamp, range: set.params.density_range };
+//! let opts = MultiScaleOptions { sizes: vec![1], ..MultiScaleOptions::default() };
+//! let plan = tile_at(&set, &map, mapping, &opts, &CpuScorer, opts.psi).plan;
+//! validate(&plan)?;
+//! assert_eq!(plan.stats.pieces["total"], 128);
+//! assert!(plan.stats.mean_error < 0.05);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod brick;
 pub mod density;

@@ -32,8 +32,7 @@ fn collect(dir: &Path, src: &Path, graph: &mut Graph) {
                 if line[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_') {
                     continue;
                 }
-                let name: String =
-                    line[at + 7..].chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+                let name: String = line[at + 7..].chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
                 if name != module && !name.is_empty() && !ROOT_ITEMS.contains(&name.as_str()) {
                     graph.entry(module.clone()).or_default().insert(name);
                 }

@@ -292,4 +292,3 @@ pub fn optimize_edges<C: CellCost>(
     }
     g
 }
-

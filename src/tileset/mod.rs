@@ -2,8 +2,8 @@
 
 mod classes;
 mod combined;
-mod edge_cost;
 pub mod cost;
+mod edge_cost;
 pub mod generate;
 mod res;
 mod variants;
@@ -14,10 +14,10 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use classes::{BoundaryClasses, class_count, rotate, rotate_cw};
-pub use edge_cost::DensityCost;
 pub use combined::{
     CombinedTile, Origin, PatchSet, REPLICATION, build_rcs, match_patches, replicated_slots, representative_patches,
 };
+pub use edge_cost::DensityCost;
 pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape, closest_shape_within};
 pub use widths::{reference_density, width_for_density};
 

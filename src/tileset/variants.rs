@@ -24,12 +24,12 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use super::DensityCost;
 use super::res::closest_shape_within;
 use super::{BoundaryClasses, ElementaryTile, TileSet, TileSetParams};
 use crate::density::DensityMap;
-use crate::tile::TileGeometry;
-use super::DensityCost;
 use crate::edgefield::{OptimizeOptions, optimize_edges, scanline_edges};
+use crate::tile::TileGeometry;
 
 /// The optimiser settings of the training tilings, fixed here so that tuning the tiler's defaults
 /// never changes a tile set that is meant to be reproducible.

@@ -14,15 +14,15 @@ use serde::{Deserialize, Serialize};
 
 use super::budget::within_budget;
 use super::dynamic::{DynamicParams, generate_dynamic};
-use crate::edgefield::{Constraints, FREE, OptimizeOptions, optimize_edges, scanline_edges};
-use crate::tileset::DensityCost;
 use super::perceived::{Objective, refine_perceived};
 use super::{EdgeGrid, combined_type, elementary_placements, elementary_type, finish_plan, nearest_variants};
 use crate::density::{DensityMap, Mapping};
+use crate::edgefield::{Constraints, FREE, OptimizeOptions, optimize_edges, scanline_edges};
 use crate::matching::error::{LEVELS, error_scale, gradients, quantise};
 use crate::matching::{Candidates, QuantisedMap, Ranking, ScoreParams, Scorer};
 use crate::plan::{DEFAULT_SIGMA, Placement, Plan};
 use crate::tile::rotate_square;
+use crate::tileset::DensityCost;
 use crate::tileset::generate::Generator;
 use crate::tileset::{CombinedTile, TileSet, rotate};
 

@@ -17,16 +17,16 @@ mod psi;
 pub mod rd;
 mod single_scale;
 
+pub use crate::edgefield::{CellCost, Constraints, EdgeGrid, FREE, OptimizeOptions, optimize_edges, scanline_edges};
+pub use crate::tileset::DensityCost;
 pub use allocate::{Allocated, CAP_STEP, MAX_ALLOCATED_VARIANTS, allocate};
 pub use assemble::{combined_type, elementary_placements, elementary_type, finish_plan, nearest_variants};
 pub use dynamic::kmeans;
 pub use hierarchical::{LevelReport, MultiScaleOptions, Order, Strategy, tile_multiscale};
-pub use crate::edgefield::{CellCost, Constraints, EdgeGrid, FREE, OptimizeOptions, optimize_edges, scanline_edges};
-pub use crate::tileset::DensityCost;
-pub use single_scale::{optimize, scanline};
 pub use perceived::{Objective, refine_perceived};
 use psi::search_psi_steps;
 pub use psi::{PSI_MAX, PsiTarget, Tiled, objective_error, search_psi, tile_at};
+pub use single_scale::{optimize, scanline};
 
 use crate::density::{DensityMap, Mapping};
 use crate::plan::{DEFAULT_SIGMA, Plan};

@@ -13,8 +13,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::EdgeGrid;
-use crate::edgefield::{Constraints, FREE};
 use crate::density::DensityMap;
+use crate::edgefield::{Constraints, FREE};
 use crate::plan::{blur, gaussian_taps, tap_norms};
 use crate::tileset::TileSet;
 

@@ -32,6 +32,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec2;
 use rayon::prelude::*;
 
+pub use crate::plan::FabProfile;
 pub use bom::{HEADER as BOM_HEADER, sheet_area};
 pub use check::{Problem, Violation, check, check_cut, crossings};
 pub use dxf::{CUT_LAYER, ENGRAVE_LAYER, block_name};
@@ -43,7 +44,6 @@ pub use joint::{
 pub use outline::{
     Contour, OutlineParams, PieceOutline, piece_outline, piece_outline_with, point_segment, signed_area,
 };
-pub use crate::plan::FabProfile;
 pub use profile::FabLimits;
 pub use sheets::{SheetPiece, def_id, pack};
 pub use svg::{CUT_COLOUR, ENGRAVE_COLOUR, Label, path_data};

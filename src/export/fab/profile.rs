@@ -4,7 +4,6 @@
 //! set to 3mm ... such that the joint can be fabricated"), recorded in the plan, and checked again
 //! by the export.
 
-
 use super::joint::{JointKind, TAB_REACH, choose};
 use super::outline::OutlineParams;
 use crate::Invalid;
