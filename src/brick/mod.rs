@@ -6,7 +6,7 @@
 //! - [`tileset`]: prototile sets, k-sequential permissiveness (Def. 7); the reduction of Lemma 9
 //!   works for any permissive set. [`tiles`]: the brick Wang tiles W_B (Def. 10).
 //! - [`condition`]: the conditions (c), (¬c), (*) and their propagation (Fig. 11).
-//! - [`solve`]: the linear-time decision and solution of section 4 (Theorem 13, Lemmas 9, 12, 15).
+//! - [`solve()`]: the linear-time decision and solution of section 4 (Theorem 13, Lemmas 9, 12, 15).
 //! - [`io`], [`mask`], [`pattern`], [`render`]: the `wangfab-brick/1` board file, mask images,
 //!   the running-bond pattern, and PNG / SVG renderings of the wall.
 

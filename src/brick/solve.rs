@@ -1,14 +1,14 @@
 //! Deciding and solving (section 4), component by component, in time linear in the cells:
 //!
-//! 1. A depth-first traversal looks for a cycle ([`Dfs`]). Without one the component is a tree,
-//!    solved or refuted by the condition propagation of Lemma 15 ([`tree`](super::tree)).
+//! 1. A depth-first traversal looks for a cycle (`Dfs`). Without one the component is a tree,
+//!    solved or refuted by the condition propagation of Lemma 15 (`tree`).
 //! 2. With a chordless cycle U, everything else is tiled from the leaves of a spanning forest
-//!    rooted at U (Lemma 9, [`sequential`](super::sequential)), then U by Lemma 12
-//!    ([`cycle`](super::cycle)). By Theorem 13 such a component is always solvable.
+//!    rooted at U (Lemma 9, `sequential`), then U by Lemma 12
+//!    (`cycle`). By Theorem 13 such a component is always solvable.
 //!
 //! On a torus a cycle may run straight round it without a corner; then a cycle with a corner is
-//! looked for among the traversal's other cycles, and failing that [`torus`](super::torus) decides
-//! a component with one such cycle, and an exact [`search`](super::search) one with several.
+//! looked for among the traversal's other cycles, and failing that `torus` decides
+//! a component with one such cycle, and an exact `search` one with several.
 
 use std::fmt;
 

@@ -2,7 +2,7 @@
 //!
 //! A set W_k ⊂ C^k is k-sequentially permissive when every projection dropping one factor is onto
 //! C^(k−1): a cell with k legs can always be tiled as long as one of its legs is still free. This is
-//! what makes the reduction of Lemma 9 work (see [`super::sequential`]), so any tile set that passes
+//! what makes the reduction of Lemma 9 work (see `brick::sequential`), so any tile set that passes
 //! [`Permissive::check`] can reuse the solver's leaf-to-root tiling.
 
 use rand::{Rng, RngExt};

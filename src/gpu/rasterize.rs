@@ -47,7 +47,7 @@ fn check(samples: usize, k: usize) -> Result<(), Error> {
 }
 
 /// The black samples of each k x k sub-cell of a raster (the counts behind
-/// [`Raster::cell_fractions`]).
+/// `Raster::cell_fractions`).
 pub fn cell_counts(raster: &Raster, k: usize) -> Vec<u32> {
     let c = raster.size / k;
     let mut out = vec![0u32; k * k];

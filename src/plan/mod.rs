@@ -4,7 +4,7 @@
 //! - `(col, row)` of a placement is the top-left unit cell it covers; rows grow downwards.
 //! - Edge lists are in canonical orientation: north and south left to right, east and west top to
 //!   bottom. `rotation` is clockwise quarter turns; one turn maps edges to north' = reverse(west),
-//!   east' = north, south' = reverse(east), west' = south, and densities to d'[i][j] = d[k-1-j][i].
+//!   east' = north, south' = reverse(east), west' = south, and densities to `d'[i][j] = d[k-1-j][i]`.
 //! - Matching: the east colour of a cell equals the west colour of its right neighbour, the south
 //!   colour the north colour of the cell below.
 

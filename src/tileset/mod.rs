@@ -38,7 +38,7 @@ pub struct TileSetParams {
     pub min_feature: f64,
     /// Bite exponent of the reference cross used for the edge widths' bisection.
     pub default_exponent: f64,
-    /// Interior variants per boundary class (1 = the paper's RES; see [`variants`]).
+    /// Interior variants per boundary class (1 = the paper's RES; see `tileset::variants`).
     #[serde(default = "one")]
     pub variants: usize,
     /// The fabrication profile the set is built for (`None`: the paper's set, as before). With

@@ -57,7 +57,7 @@ pub struct MultiScaleOptions {
     pub order: Order,
     /// Dynamic generation: clusters per level (0 = off).
     pub dynamic: usize,
-    /// Budget on distinct tile types in the plan, all sizes together (see [`super::budget`]).
+    /// Budget on distinct tile types in the plan, all sizes together (see `tiling::budget`).
     pub max_types: Option<usize>,
     /// Cells that only elementary tiles may cover (a saliency mask), row-major.
     pub keep_fine: Option<Vec<bool>>,
@@ -247,7 +247,7 @@ fn free_superpixels(
 }
 
 /// Tiles `map` with the elementary and combined tiles of `set` (plus dynamic ones), ranking
-/// candidates with `scorer`, within `opts.max_types` types when it is set (see [`super::budget`]).
+/// candidates with `scorer`, within `opts.max_types` types when it is set (see `tiling::budget`).
 pub fn tile_multiscale(
     set: &TileSet,
     map: &DensityMap,

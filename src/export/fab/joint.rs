@@ -78,7 +78,7 @@ impl Joint {
 }
 
 /// The joints worth trying on a segment `width` mm wide, best first: tabs where the segment has
-/// room for them, then hooks, each at [`SCALES`] of `joint`, then the butt edge.
+/// room for them, then hooks, each at `SCALES` of `joint`, then the butt edge.
 pub fn candidates(width: f64, joint: f64) -> Vec<Joint> {
     let mut out = Vec::new();
     for kind in [JointKind::Tab, JointKind::Hook] {

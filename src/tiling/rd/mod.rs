@@ -4,16 +4,16 @@
 //! mean error times the cells) plus lambda per piece. The grid is cut into aligned blocks of the
 //! largest tile size (4, or 2); within a block the tiling is a quadtree (one 4x4 piece, or four
 //! 2x2 quadrants each one 2x2 piece or four cells) with a tile per piece and a colour per unit
-//! edge. The block step ([`block`]) finds the exact optimum of one block given the rest, its
+//! edge. The block step (`block`) finds the exact optimum of one block given the rest, its
 //! border edges included (the cell beyond each border edge enters as a unary cost); blocks two
 //! apart are independent and solved in parallel, four phases a sweep, alternating with the edge
-//! optimiser's strip moves over the elementary cells ([`engine`]). Every move is exact for its
+//! optimiser's strip moves over the elementary cells (`engine`). Every move is exact for its
 //! subproblem, so the objective never rises.
 //!
 //! Dynamic tiles (section 5.2) are generated for the blocks and quadrants the tiling leaves to
 //! smaller pieces, clustered as in the psi pipeline; a type budget is met by keeping the types
-//! worth most ([`select`]); piece budgets and error bounds are met by searching lambda
-//! ([`search`]). The paper's psi pipeline stays available for comparison
+//! worth most (`select`); piece budgets and error bounds are met by searching lambda
+//! (`search`). The paper's psi pipeline stays available for comparison
 //! ([`crate::tiling::tile_multiscale`]).
 
 mod block;
