@@ -28,7 +28,7 @@ fn main() -> Result<(), wangfab::Error> {
 
     // The image as target densities on the tile set's range, at the image's aspect ratio.
     let field = load_field(&image, LoadOptions::default())?;
-    let rows = (cols * field.height).div_ceil(field.width).max(1);
+    let rows = field.rows_for(cols);
     let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };
     let map = density_map(&field, cols, rows, mapping);
 

@@ -110,11 +110,6 @@ pub fn missed_by_psi(
     }
 }
 
-/// Rows for `cols` columns that keep the input's aspect ratio.
-fn rows_for(cols: usize, width: usize, height: usize) -> usize {
-    ((cols as f64 * height as f64 / width as f64).round() as usize).max(1)
-}
-
 /// Loads the input and sizes the grid: `--cols`, and `--rows` or the input's aspect ratio, within
 /// the cells this build tiles. Shared by `tile` and `sweep`.
 pub fn load_grid(
@@ -135,7 +130,7 @@ pub fn load_grid(
     };
     check(rows.unwrap_or(1))?;
     let field = load_field(image, LoadOptions { values, max_memory })?;
-    let rows = rows.unwrap_or_else(|| rows_for(cols, field.width, field.height));
+    let rows = rows.unwrap_or_else(|| field.rows_for(cols));
     check(rows)?;
     Ok((field, rows))
 }

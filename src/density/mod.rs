@@ -17,6 +17,13 @@ pub struct Field {
     pub values: Vec<f32>,
 }
 
+impl Field {
+    /// Rows of a `cols`-column grid that keep the field's aspect ratio (at least one).
+    pub fn rows_for(&self, cols: usize) -> usize {
+        ((cols as f64 * self.height as f64 / self.width as f64).round() as usize).max(1)
+    }
+}
+
 /// Target densities on a `cols x rows` grid of elementary cells, row-major, rows downwards.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DensityMap {

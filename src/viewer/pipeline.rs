@@ -30,7 +30,7 @@ impl Input {
     /// Rows for `cols` columns (the field's aspect ratio, or the map's own grid).
     pub fn grid(&self, cols: usize) -> (usize, usize) {
         match self {
-            Input::Field(f) => (cols, ((cols as f64 * f.height as f64 / f.width as f64).round() as usize).max(1)),
+            Input::Field(f) => (cols, f.rows_for(cols)),
             Input::Map(m, _) => (m.cols, m.rows),
         }
     }

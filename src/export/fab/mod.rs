@@ -197,13 +197,9 @@ impl ExportOptions {
         Ok(())
     }
 
+    /// The outline sizes of the export (joints chosen per plan).
     pub fn outline_params(&self) -> OutlineParams {
-        OutlineParams {
-            tile_mm: self.tile_mm,
-            joint_mm: self.joint_mm,
-            clearance_mm: self.clearance_mm,
-            joints: Vec::new(),
-        }
+        OutlineParams::new(self.tile_mm, self.joint_mm, self.clearance_mm)
     }
 
     /// Height of the engraved labels.

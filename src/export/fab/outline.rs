@@ -58,6 +58,11 @@ pub struct OutlineParams {
 }
 
 impl OutlineParams {
+    /// The sizes, with no joint chosen yet (each plan chooses its own).
+    pub fn new(tile_mm: f64, joint_mm: f64, clearance_mm: f64) -> OutlineParams {
+        OutlineParams { tile_mm, joint_mm, clearance_mm, joints: Vec::new() }
+    }
+
     /// The joint of an edge segment `width` mm wide.
     pub fn joint(&self, width: f64) -> Joint {
         self.joints

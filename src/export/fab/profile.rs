@@ -39,12 +39,7 @@ impl FabProfile {
 
     /// The outline sizes of the profile (joints chosen per plan).
     pub fn outline_params(&self) -> OutlineParams {
-        OutlineParams {
-            tile_mm: self.tile_mm,
-            joint_mm: self.joint_mm,
-            clearance_mm: self.clearance_mm,
-            joints: Vec::new(),
-        }
+        OutlineParams::new(self.tile_mm, self.joint_mm, self.clearance_mm)
     }
 
     /// What a tile set built for the profile must keep to, in tile sides: the thinnest black band
