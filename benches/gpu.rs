@@ -12,7 +12,7 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use wangfab::export::{CellTiles, CpuHalftone, Staged, line_bytes};
 use wangfab::gpu::{
     Coverage, CpuCoverage, CpuReason, GpuContext, GpuHalftone, GpuRasterizer, GpuScorer, Place, StripSource,
-    write_halftone,
+    write_halftone_on,
 };
 use wangfab::matching::{Candidates, CpuScorer, QuantisedMap, ScoreParams, Scorer};
 use wangfab::tile::{Outline, Shape, TileGeometry};
@@ -128,7 +128,7 @@ fn render(c: &mut Criterion) {
         let dest = dir.join(format!("wangfab-bench-{}.png", std::process::id()));
         let t = std::time::Instant::now();
         let mut staged = Staged::new();
-        match write_halftone(place, &tiles, px, &dest, &mut staged) {
+        match write_halftone_on(place, &tiles, px, &dest, &mut staged) {
             Ok(()) => println!(
                 "halftone on {}: 12800 x 15360 PNG in {:.2} s, peak RSS {:.0} MiB (from {:.0} MiB before)",
                 place.name(),

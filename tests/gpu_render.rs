@@ -10,7 +10,7 @@ use std::sync::Arc;
 use gpu_common::{Mix, gpu};
 use proptest::prelude::*;
 use wangfab::export::{CellTiles, CpuHalftone, Staged, line_bytes};
-use wangfab::gpu::{CpuReason, GpuContext, GpuHalftone, Place, StripSource, write_halftone};
+use wangfab::gpu::{CpuReason, GpuContext, GpuHalftone, Place, StripSource, write_halftone_on};
 use wangfab::tile::{Shape, TileGeometry};
 
 fn main() -> ExitCode {
@@ -89,8 +89,8 @@ fn the_png_is_the_same_on_both_devices(gpu: &Arc<GpuContext>) {
     let t = tiles(13, 7, 5, 9);
     let (on_gpu, on_cpu) = (dir.path().join("gpu.png"), dir.path().join("cpu.png"));
     let mut staged = Staged::new();
-    write_halftone(&Place::Gpu(gpu.clone()), &t, 37, &on_gpu, &mut staged).unwrap();
-    write_halftone(&Place::Cpu(CpuReason::Chosen), &t, 37, &on_cpu, &mut staged).unwrap();
+    write_halftone_on(&Place::Gpu(gpu.clone()), &t, 37, &on_gpu, &mut staged).unwrap();
+    write_halftone_on(&Place::Cpu(CpuReason::Chosen), &t, 37, &on_cpu, &mut staged).unwrap();
     staged.commit().unwrap();
     assert!(std::fs::read(&on_gpu).unwrap() == std::fs::read(&on_cpu).unwrap());
 }

@@ -7,7 +7,7 @@ use std::time::Duration;
 use super::choices::DeviceArg;
 use super::stages::{format_times, stage};
 use wangfab::export::{Staged, render_cells, write_error_map, write_placement_map};
-use wangfab::gpu::write_halftone;
+use wangfab::gpu::write_halftone_on;
 use wangfab::plan::Plan;
 
 /// Default pixels per cell of the halftone.
@@ -49,7 +49,7 @@ pub fn write_outputs(
     }
     let halftone = out.join("halftone.png");
     let place = super::device::place(device)?;
-    stage(times, "render", || write_halftone(&place, &tiles, px, &halftone, staged))?;
+    stage(times, "render", || write_halftone_on(&place, &tiles, px, &halftone, staged))?;
     println!("wangfab: {}", super::device::line("halftone", "CPU", &place));
     let placement = out.join("placement.png");
     let error = out.join("error.png");

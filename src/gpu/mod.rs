@@ -27,7 +27,7 @@ pub use context::GpuContext;
 pub use error::GpuError;
 pub use match_error::{CHUNK_BYTES, GpuScorer, MAX_KEEP, candidate_words, uniform_limit};
 pub use rasterize::{Coverage, CpuCoverage, GpuRasterizer, MAX_SAMPLES, MAX_SUBCELLS, cell_counts};
-pub use render::{BATCH_BYTES, CpuStrips, GpuHalftone, MAX_PX, StripSource, write_halftone};
+pub use render::{BATCH_BYTES, CpuStrips, GpuHalftone, MAX_PX, StripSource, write_halftone_on};
 
 use crate::Error;
 use crate::export::CellTiles;

@@ -112,7 +112,7 @@ pub struct GpuHalftone<'a> {
 
 impl<'a> GpuHalftone<'a> {
     /// Rasterises every geometry in its four rotations (as [`CpuHalftone::new`] does) and uploads
-    /// their runs; `Err` when there is no device or a size does not fit.
+    /// their runs to `gpu`; `Err` when a size does not fit the device.
     pub fn new(gpu: Arc<GpuContext>, tiles: &'a CellTiles, px: usize) -> Result<Self, Error> {
         Self::with_limit(gpu, tiles, px, u64::MAX)
     }
@@ -255,7 +255,7 @@ impl StripSource for GpuHalftone<'_> {
 }
 
 /// Writes the halftone of `tiles` at `px` pixels per cell as a 1-bit PNG, rendered at `place`.
-pub fn write_halftone(
+pub fn write_halftone_on(
     place: &Place,
     tiles: &CellTiles,
     px: usize,
