@@ -1,9 +1,10 @@
 //! Input images decoded within limits: the header is read first and the decoding refused when the
 //! image is larger than [`MAX_SIDE`] or would need more than the memory limit (with what the
 //! caller makes of every pixel); the file must be complete (a JPEG's end-of-image marker, a PNG's
-//! `IEND` chunk), since the decoders fill a truncated image with grey and say nothing.
+//! `IEND` chunk), since the decoders fill a truncated image with grey and say nothing. JSON
+//! documents (plans, tile sets, brick boards) are read whole up to [`MAX_DOCUMENT`] bytes.
 
-use std::io::Cursor;
+use std::io::{Cursor, Read};
 use std::path::Path;
 
 use image::{DynamicImage, ImageDecoder, ImageFormat, ImageReader, Limits};
@@ -13,6 +14,27 @@ use crate::limits::{check_memory, product};
 
 /// Largest input side accepted before decoding (the header is checked against it).
 pub const MAX_SIDE: u32 = 1 << 16;
+
+/// Largest JSON document read (a plan of a million cells stays far below it).
+pub const MAX_DOCUMENT: u64 = 1 << 30;
+
+/// Reads at most `limit` bytes of UTF-8 text from `reader`; more is an error, so a huge or endless
+/// stream costs no more than `limit` bytes of memory.
+pub fn read_text(reader: impl Read, limit: u64) -> Result<String, String> {
+    let mut text = String::new();
+    reader.take(limit.saturating_add(1)).read_to_string(&mut text).map_err(|e| e.to_string())?;
+    if text.len() as u64 > limit {
+        return Err(format!("over {limit} bytes is too large a document"));
+    }
+    Ok(text)
+}
+
+/// The text of the JSON document at `path`, at most [`MAX_DOCUMENT`] bytes.
+pub fn read_document(path: &Path) -> Result<String, Error> {
+    let bad = |why: String| Error::Input { path: path.to_path_buf(), why };
+    let file = std::fs::File::open(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    read_text(file, MAX_DOCUMENT).map_err(bad)
+}
 
 /// Reads and decodes the image at `path`. `per_pixel` is what the caller keeps per pixel after
 /// decoding (bytes), counted in the memory estimate with the decoded image itself.
@@ -134,5 +156,13 @@ mod tests {
         std::fs::write(&path, &b).unwrap();
         let e = decode_image(&path, 4, 2 << 30).unwrap_err().to_string();
         assert!(e.contains("65500 x 65500 image needs about") && e.contains("max_memory"), "{e}");
+    }
+
+    #[test]
+    fn a_document_over_the_limit_is_refused_without_reading_it_all() {
+        assert_eq!(read_text(&b"{}"[..], 2).unwrap(), "{}");
+        let e = read_text(std::io::repeat(b' '), 1000).unwrap_err();
+        assert!(e.contains("over 1000 bytes"), "{e}");
+        assert!(read_text(&[0xFFu8, 0xFE][..], 10).is_err());
     }
 }

@@ -5,12 +5,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::Context;
-
 use super::choices::PageArg;
 use wangfab::export::Staged;
 use wangfab::export::fab::{ExportOptions, ExportReport, FabProfile, export, export_staged};
-use wangfab::plan::{Plan, validate};
+use wangfab::plan::Plan;
 
 const D: ExportOptions = ExportOptions::DEFAULT;
 /// Violations printed; the rest are in check.csv.
@@ -161,9 +159,7 @@ pub struct ExportArgs {
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     args.fab.export_options(None, &args.opts)?;
     let path = &args.plan;
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-    let plan: Plan = serde_json::from_str(&text).with_context(|| format!("{}: not a plan", path.display()))?;
-    validate(&plan).map_err(|e| anyhow::anyhow!("{}: invalid plan: {e}", path.display()))?;
+    let plan = Plan::open(path)?;
     let out = args.out.clone().unwrap_or_else(|| match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.join("export"),
         _ => PathBuf::from("export"),

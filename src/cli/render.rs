@@ -3,13 +3,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
-
 use super::choices::DeviceArg;
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use wangfab::export::Staged;
-use wangfab::plan::{Plan, validate};
+use wangfab::plan::Plan;
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -30,12 +28,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     check_px(args.px)?;
     let mut times = Vec::new();
     let path = &args.plan;
-    let plan: Plan = stage(&mut times, "load", || -> anyhow::Result<Plan> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let plan: Plan = serde_json::from_str(&text).with_context(|| format!("{}: not a plan", path.display()))?;
-        validate(&plan).map_err(|e| anyhow::anyhow!("{}: invalid plan: {e}", path.display()))?;
-        Ok(plan)
-    })?;
+    let plan: Plan = stage(&mut times, "load", || -> anyhow::Result<Plan> { Ok(Plan::open(path)?) })?;
     let out = args.out.clone().unwrap_or_else(|| match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),

@@ -3,12 +3,11 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
-
 use super::choices::GeneratorArg;
 use super::export::ProfileOpts;
 use super::stages::stage;
 use wangfab::export::Staged;
+use wangfab::input::read_document;
 use wangfab::limits::number;
 use wangfab::matching::error::MAX_K;
 use wangfab::tile::Rule;
@@ -94,10 +93,7 @@ impl TileSetOpts {
 
     pub fn load_or_build(&self) -> anyhow::Result<TileSet> {
         match &self.tileset {
-            Some(path) => {
-                let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-                self.with_rcs(TileSet::from_json(path, &text)?)
-            }
+            Some(path) => self.with_rcs(TileSet::from_json(path, &read_document(path)?)?),
             None => self.build_with(self.params()?),
         }
     }

@@ -10,6 +10,7 @@
 
 mod fab_profile;
 mod perceived;
+mod read;
 mod stats;
 mod validate;
 

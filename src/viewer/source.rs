@@ -6,7 +6,8 @@ use std::path::Path;
 use crate::Error;
 use crate::brick::Board;
 use crate::density::{DensityMap, Field, LoadOptions, Mapping, RangeMode, load_field};
-use crate::plan::{Plan, validate};
+use crate::input::read_document;
+use crate::plan::Plan;
 use crate::tileset::TileSet;
 
 /// An opened file.
@@ -21,9 +22,6 @@ pub enum Source {
     Board(Board),
 }
 
-/// Largest JSON document read (plans of a million cells stay far below it).
-const MAX_JSON: u64 = 1 << 30;
-
 /// Opens `path`; the error is one line naming the file and the problem.
 pub fn open(path: &Path) -> Result<Source, Error> {
     let bad = |why: String| Error::Input { path: path.to_path_buf(), why };
@@ -31,17 +29,11 @@ pub fn open(path: &Path) -> Result<Source, Error> {
     if !is_json {
         return load_field(path, LoadOptions::default()).map(Source::Field);
     }
-    let len = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?.len();
-    if len > MAX_JSON {
-        return Err(bad(format!("{len} bytes is too large a document")));
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    let text = read_document(path)?;
     let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
     match value.get("format").and_then(|f| f.as_str()) {
         Some(crate::plan::FORMAT) => {
-            let plan: Plan = serde_json::from_value(value).map_err(|e| bad(format!("not a plan: {e}")))?;
-            validate(&plan).map_err(|e| bad(format!("invalid plan: {e}")))?;
-            Ok(Source::Plan(Box::new(plan)))
+            Plan::from_json(&text).map(|plan| Source::Plan(Box::new(plan))).map_err(|e| bad(e.0))
         }
         Some(crate::brick::io::FORMAT) => {
             crate::brick::io::read_board(&text).map(Source::Board).map_err(|e| bad(e.to_string()))
