@@ -1,9 +1,11 @@
 //! Independent validity check of a plan: every cell covered exactly once, every unit edge matching
-//! across tiles, well-formed tile types, and stats equal to their recomputation.
+//! across tiles, well-formed tile types, and stats equal to their recomputation. The recomputation
+//! is this file's own (cell densities from the placements, counts, errors and the perceived
+//! error's blur, columns first), not [`compute_stats`](super::compute_stats), which wrote them.
 
-use std::collections::HashSet;
+use std::collections::{BTreeMap, HashSet};
 
-use super::{FORMAT, MAX_SIGMA, Plan, TileType, compute_stats};
+use super::{FORMAT, MAX_SIGMA, Plan, SizeCounts, TileType};
 use crate::Invalid;
 use crate::limits::number;
 use crate::matching::error::MAX_K;
@@ -146,6 +148,7 @@ pub fn validate(plan: &Plan) -> Result<(), Invalid> {
     // Per cell: covering placement and its four unit-edge colours (INTERIOR inside combined tiles).
     let mut owner = vec![usize::MAX; cols * rows];
     let mut edges = vec![[INTERIOR; 4]; cols * rows];
+    let mut density = vec![0.0; cols * rows];
     for (pi, p) in plan.placements.iter().enumerate() {
         let ty = index
             .get(p.type_id.as_str())
@@ -166,6 +169,8 @@ pub fn validate(plan: &Plan) -> Result<(), Invalid> {
                     return Err(format!("cell ({}, {}) is covered twice", p.col + j, p.row + i).into());
                 }
                 owner[cell] = pi;
+                let (si, sj) = unturned(i, j, k, p.rotation);
+                density[cell] = ty.density[si * k + sj];
             }
             edges[p.row * cols + p.col + i][0] = e.north[i];
             edges[(p.row + k - 1) * cols + p.col + i][2] = e.south[i];
@@ -196,16 +201,134 @@ pub fn validate(plan: &Plan) -> Result<(), Invalid> {
     if !(sigma.is_finite() && (0.0..=MAX_SIGMA).contains(&sigma)) {
         return Err(format!("stats.sigma {sigma} must be in [0, {MAX_SIGMA}]").into());
     }
-    let s = compute_stats(plan);
+    check_stats(plan, &density)
+}
+
+/// The cell of the unturned tile that cell (i, j) of a k x k tile turned `r` times clockwise
+/// shows: r steps of (i, j) <- (k-1-j, i), the plan format's `d'[i][j] = d[k-1-j][i]` per turn.
+fn unturned(i: usize, j: usize, k: usize, r: u8) -> (usize, usize) {
+    let (mut si, mut sj) = (i, j);
+    for _ in 0..r {
+        (si, sj) = (k - 1 - sj, si);
+    }
+    (si, sj)
+}
+
+/// Compares the plan's stats with a recount from `density`, the validator's own cell densities.
+fn check_stats(plan: &Plan, density: &[f64]) -> Result<(), Invalid> {
+    let sizes: BTreeMap<&str, usize> = plan.tile_types.iter().map(|t| (t.id.as_str(), t.size)).collect();
+    let mut pieces = SizeCounts::new();
+    let mut types = SizeCounts::new();
+    let mut seen = HashSet::new();
+    for p in &plan.placements {
+        let size = sizes[p.type_id.as_str()].to_string();
+        *pieces.entry(size.clone()).or_default() += 1;
+        if seen.insert(p.type_id.as_str()) {
+            *types.entry(size).or_default() += 1;
+        }
+    }
+    pieces.insert("total".into(), plan.placements.len());
+    types.insert("total".into(), seen.len());
+    let (cols, rows) = (plan.grid.cols, plan.grid.rows);
+    let cells = density.len() as f64;
+    let diff: Vec<f64> = plan.target.density.iter().zip(density).map(|(t, d)| t - d).collect();
+    let mean_error = diff.iter().map(|d| d.abs()).sum::<f64>() / cells;
+    let max_error = diff.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    let reduction = 1.0 - plan.placements.len() as f64 / cells;
+    let perceived = perceived_error(&diff, cols, rows, plan.stats.sigma);
+    let s = &plan.stats;
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
-    if s.pieces != plan.stats.pieces
-        || s.types != plan.stats.types
-        || !close(s.reduction, plan.stats.reduction)
-        || !close(s.mean_error, plan.stats.mean_error)
-        || !close(s.max_error, plan.stats.max_error)
-        || plan.stats.perceived_error.is_some_and(|p| !close(p, s.perceived_error.unwrap_or(f64::NAN)))
-    {
-        return Err(format!("stats differ from their recomputation {s:?}").into());
+    let differ =
+        |what: &str, recount: String| Err(Invalid(format!("stats.{what} differ from their recount {recount}")));
+    if s.pieces != pieces {
+        return differ("pieces", format!("{pieces:?}"));
+    }
+    if s.types != types {
+        return differ("types", format!("{types:?}"));
+    }
+    for (what, stated, recount) in [
+        ("reduction", s.reduction, reduction),
+        ("mean_error", s.mean_error, mean_error),
+        ("max_error", s.max_error, max_error),
+    ] {
+        if !close(stated, recount) {
+            return differ(what, number(recount));
+        }
+    }
+    if s.perceived_error.is_some_and(|p| !close(p, perceived)) {
+        return differ("perceived_error", number(perceived));
     }
     Ok(())
+}
+
+/// Mean over cells of |G_sigma * diff|: the Gaussian of `sigma` cells truncated at 3 sigma and
+/// renormalised over the cells inside the wall, applied down the columns, then along the rows.
+fn perceived_error(diff: &[f64], cols: usize, rows: usize, sigma: f64) -> f64 {
+    let radius = (3.0 * sigma).ceil() as isize;
+    let weight = |d: isize| if sigma > 0.0 { (-((d * d) as f64) / (2.0 * sigma * sigma)).exp() } else { 1.0 };
+    // The weighted mean of `at(q)` over q in p-radius..=p+radius within 0..len.
+    let smooth = |p: usize, len: usize, at: &dyn Fn(usize) -> f64| {
+        let (mut sum, mut norm) = (0.0, 0.0);
+        for d in -radius..=radius {
+            let q = p as isize + d;
+            if q >= 0 && (q as usize) < len {
+                sum += weight(d) * at(q as usize);
+                norm += weight(d);
+            }
+        }
+        sum / norm
+    };
+    let mut down = vec![0.0; diff.len()];
+    for r in 0..rows {
+        for c in 0..cols {
+            down[r * cols + c] = smooth(r, rows, &|q| diff[q * cols + c]);
+        }
+    }
+    let mut total = 0.0;
+    for r in 0..rows {
+        for c in 0..cols {
+            total += smooth(c, cols, &|q| down[r * cols + q]).abs();
+        }
+    }
+    total / diff.len() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The validator's blur (columns first, renormalised per cell) and the library's
+        /// (separable, rows first) are two ways to the same filter.
+        #[test]
+        fn the_recount_of_the_perceived_error_agrees_with_the_library(
+            cols in 1usize..12, rows in 1usize..12, sigma in 0.0f64..4.0, seed in any::<u64>()
+        ) {
+            let diff: Vec<f64> =
+                (0..cols * rows).map(|i| ((seed ^ (i as u64 * 0x9E37_79B9)) % 2001) as f64 / 1000.0 - 1.0).collect();
+            let target = vec![0.0; diff.len()];
+            let density: Vec<f64> = diff.iter().map(|d| -d).collect();
+            let library = super::super::perceived_error(&target, &density, cols, rows, sigma);
+            let recount = perceived_error(&diff, cols, rows, sigma);
+            prop_assert!((library - recount).abs() <= 1e-12 * (1.0 + library), "{library} vs {recount}");
+        }
+    }
+
+    #[test]
+    fn the_recount_turns_cells_as_the_library_does() {
+        for k in 1..=4 {
+            let d: Vec<f64> = (0..k * k).map(|v| v as f64).collect();
+            for r in 0..4 {
+                let turned = crate::tile::rotate_square(&d, k, r);
+                let recount: Vec<f64> = (0..k * k)
+                    .map(|c| {
+                        let (si, sj) = unturned(c / k, c % k, k, r);
+                        d[si * k + sj]
+                    })
+                    .collect();
+                assert_eq!(recount, turned, "k = {k}, r = {r}");
+            }
+        }
+    }
 }
