@@ -9,21 +9,17 @@ use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use wangfab::export::{CellTiles, CpuHalftone, Staged, line_bytes};
-use wangfab::gpu::{
-    Coverage, CpuCoverage, CpuReason, GpuContext, GpuHalftone, GpuRasterizer, GpuScorer, Place, StripSource,
-    write_halftone_on,
-};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use wangfab::export::{CellTiles, CpuHalftone, Staged, StripSource, line_bytes};
+use wangfab::gpu::{CpuReason, GpuContext, GpuHalftone, GpuRasterizer, GpuScorer, Place, write_halftone_on};
 use wangfab::matching::{Candidates, CpuScorer, QuantisedMap, ScoreParams, Scorer};
-use wangfab::tile::{Outline, Shape, TileGeometry};
+use wangfab::tile::{Coverage, CpuCoverage, Outline, Shape, TileGeometry};
 
-/// A deterministic stream of uniform draws in [0, 1).
+/// A seeded stream of uniform draws in [0, 1).
 fn uniform(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed;
-    move || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    move || rng.random::<f64>()
 }
 
 fn geometries(n: usize) -> Vec<TileGeometry> {

@@ -9,8 +9,8 @@ use std::sync::Arc;
 
 use gpu_common::{Mix, gpu};
 use proptest::prelude::*;
-use wangfab::gpu::{Coverage, CpuCoverage, GpuContext, GpuRasterizer};
-use wangfab::tile::{Outline, Shape, TileGeometry};
+use wangfab::gpu::{GpuContext, GpuRasterizer};
+use wangfab::tile::{Coverage, CpuCoverage, Outline, Shape, TileGeometry};
 
 fn main() -> ExitCode {
     gpu_common::run(vec![
@@ -80,7 +80,7 @@ proptest! {
 
 fn seventy_thousand_tiles_in_chunks(gpu: &Arc<GpuContext>) {
     // 70000 workgroups, and about 200 MiB of segments: two bindings on lavapipe.
-    let mut mix = Mix(5);
+    let mut mix = Mix::new(5);
     let mut u = || (mix.draw() >> 11) as f64 / (1u64 << 53) as f64;
     let geoms: Vec<TileGeometry> =
         (0..70_000).map(|_| geometry([u(), u(), u(), u()], 1.5 + 4.0 * u(), u() < 0.5, u())).collect();

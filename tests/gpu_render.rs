@@ -9,8 +9,8 @@ use std::sync::Arc;
 
 use gpu_common::{Mix, gpu};
 use proptest::prelude::*;
-use wangfab::export::{CellTiles, CpuHalftone, Staged, line_bytes};
-use wangfab::gpu::{CpuReason, GpuContext, GpuHalftone, Place, StripSource, write_halftone_on};
+use wangfab::export::{CellTiles, CpuHalftone, Staged, StripSource, line_bytes};
+use wangfab::gpu::{CpuReason, GpuContext, GpuHalftone, Place, write_halftone_on};
 use wangfab::tile::{Shape, TileGeometry};
 
 fn main() -> ExitCode {
@@ -23,7 +23,7 @@ fn main() -> ExitCode {
 }
 
 fn tiles(cols: usize, rows: usize, types: usize, seed: u64) -> CellTiles {
-    let mut mix = Mix(seed);
+    let mut mix = Mix::new(seed);
     let mut u = || (mix.draw() >> 11) as f64 / (1u64 << 53) as f64;
     let geometries = (0..types)
         .map(|t| {

@@ -9,5 +9,7 @@ mod staged;
 
 pub use maps::{write_error_map, write_placement_map};
 pub use plot::{ParetoCurve, SweepPoint, write_pareto_plot, write_sweep_plot};
-pub use render::{CellTiles, CpuHalftone, line_bytes, render_cells, write_halftone, write_halftone_with};
+pub use render::{
+    CellTiles, CpuHalftone, CpuStrips, StripSource, line_bytes, render_cells, write_halftone, write_halftone_with,
+};
 pub use staged::{Staged, abandon_all, check_writable};

@@ -124,6 +124,37 @@ impl CpuHalftone {
     }
 }
 
+/// Something that fills the packed lines of cell row `r` (`px * line_bytes` bytes), as
+/// [`write_halftone_with`] asks for them.
+pub trait StripSource {
+    /// One line naming the device.
+    fn name(&self) -> String;
+    fn strip(&mut self, r: usize, out: &mut [u8]) -> Result<(), Error>;
+}
+
+/// The CPU renderer as a [`StripSource`]; the GPU one is `gpu::GpuHalftone` (`shaders/render.wgsl`).
+pub struct CpuStrips<'a> {
+    tiles: &'a CellTiles,
+    cpu: CpuHalftone,
+}
+
+impl<'a> CpuStrips<'a> {
+    pub fn new(tiles: &'a CellTiles, px: usize) -> Self {
+        CpuStrips { tiles, cpu: CpuHalftone::new(tiles, px) }
+    }
+}
+
+impl StripSource for CpuStrips<'_> {
+    fn name(&self) -> String {
+        "CPU".into()
+    }
+
+    fn strip(&mut self, r: usize, out: &mut [u8]) -> Result<(), Error> {
+        self.cpu.strip(self.tiles, r, out);
+        Ok(())
+    }
+}
+
 /// Writes the halftone of `tiles` at `px` pixels per cell as a 1-bit grayscale PNG, asking
 /// `strip(r, out)` for the packed lines of each cell row in turn, so that memory stays bounded by
 /// one strip.

@@ -12,11 +12,23 @@ use std::sync::Arc;
 use bytemuck::{Pod, Zeroable};
 
 use super::context::{GpuContext, words};
+use super::kernels::Kernel;
+#[cfg(test)]
+use super::kernels::layout;
 use crate::Error;
 use crate::matching::error::{LEVELS, MAX_K, gradients};
 use crate::matching::{Candidates, CpuScorer, NONE, QuantisedMap, Ranking, ScoreParams, Scorer};
 
-const SHADER: &str = include_str!("../../shaders/match_error.wgsl");
+/// `shaders/match_error.wgsl`.
+pub(super) const KERNEL: Kernel = Kernel {
+    file: "match_error.wgsl",
+    source: include_str!("../../shaders/match_error.wgsl"),
+    #[cfg(test)]
+    params: layout!("Params", MatchParams { cols, across, down, n_cands, keep, uniform_limit, pad0, pad1 }),
+    #[cfg(test)]
+    constants: &[("WG", WG as u32), ("MAX_KEEP", MAX_KEEP as u32), ("NONE", NONE)],
+};
+
 /// Superpixels per workgroup (`WG` in the shader).
 const WG: usize = 64;
 /// Longest ranking the `rank` kernel keeps (`MAX_KEEP` in the shader).
@@ -34,7 +46,8 @@ struct MatchParams {
     n_cands: u32,
     keep: u32,
     uniform_limit: i32,
-    pad: [u32; 2],
+    pad0: u32,
+    pad1: u32,
 }
 
 /// `is_uniform` as an integer bound on the sum of the doubled gradient magnitudes: the sum is an
@@ -125,7 +138,7 @@ impl GpuScorer {
         let limit = uniform_limit(k, params.gradient_threshold);
         self.gpu.job(|gpu| {
             let entry = if table { "errors" } else { "rank" };
-            let pipeline = gpu.pipeline("match_error", SHADER, entry, &[("K", k as u32)])?;
+            let pipeline = KERNEL.pipeline(gpu, entry, &[("K", k as u32)])?;
             let biggest = rects.iter().map(|r| r.across * r.down).max().unwrap_or(0) as u64;
             let cells_buf = gpu.buffer(
                 "cells",
@@ -150,7 +163,8 @@ impl GpuScorer {
                     n_cands: n as u32,
                     keep: keep as u32,
                     uniform_limit: limit,
-                    pad: [0; 2],
+                    pad0: 0,
+                    pad1: 0,
                 };
                 gpu.queue.write_buffer(&uniform, 0, bytemuck::bytes_of(&p));
                 let mut encoder = gpu.device.create_command_encoder(&Default::default());

@@ -1,12 +1,14 @@
 //! The GPU compute path: WGSL kernels on wgpu for the heavy, regular work of wangfab, each with a
 //! CPU twin that gives the same result (the vello pattern: one shader in `shaders/`, one
-//! dispatch file here, one parity test in `tests/gpu_*.rs`):
+//! dispatch file here, one parity test in `tests/gpu_*.rs`). The trait and the CPU twin live in
+//! the domain module, the GPU implementation here; `kernels.rs` lists every kernel with the Rust
+//! mirror of its uniform struct, which a naga test checks:
 //!
-//! | kernel | shader | dispatch | CPU reference |
-//! | --- | --- | --- | --- |
-//! | matching error, Eq. 1-4, top-`keep` per superpixel (section 5.1) | `match_error.wgsl` | [`GpuScorer`] | [`CpuScorer`] |
-//! | halftone strips of a plan | `render.wgsl` | [`GpuHalftone`] | [`CpuHalftone`](crate::export::CpuHalftone) |
-//! | black coverage per k x k sub-cell of candidate tiles (section 4.1) | `rasterize.wgsl` | [`GpuRasterizer`] | [`CpuCoverage`] |
+//! | kernel | shader | trait | dispatch | CPU twin |
+//! | --- | --- | --- | --- | --- |
+//! | matching error, Eq. 1-4, top-`keep` per superpixel (section 5.1) | `match_error.wgsl` | [`Scorer`] | [`GpuScorer`] | [`CpuScorer`] |
+//! | halftone strips of a plan | `render.wgsl` | [`StripSource`] | [`GpuHalftone`] | [`CpuStrips`] |
+//! | black coverage per k x k sub-cell (section 4.1) | `rasterize.wgsl` | [`Coverage`] | [`GpuRasterizer`] | [`CpuCoverage`] |
 //!
 //! Every kernel runs on a [`GpuContext`] that the caller builds from its own `wgpu::Device` and
 //! `Queue` ([`GpuContext::new`], as the viewer does with its window's device) or opens on the
@@ -15,23 +17,23 @@
 
 mod context;
 mod error;
+mod kernels;
 mod match_error;
 mod rasterize;
 mod render;
-#[cfg(test)]
-mod shaders;
 
 use std::sync::Arc;
 
 pub use context::GpuContext;
 pub use error::GpuError;
 pub use match_error::{CHUNK_BYTES, GpuScorer, MAX_KEEP, candidate_words, uniform_limit};
-pub use rasterize::{Coverage, CpuCoverage, GpuRasterizer, MAX_SAMPLES, MAX_SUBCELLS, cell_counts};
-pub use render::{BATCH_BYTES, CpuStrips, GpuHalftone, MAX_PX, StripSource, write_halftone_on};
+pub use rasterize::GpuRasterizer;
+pub use render::{BATCH_BYTES, GpuHalftone, MAX_PX, write_halftone_on};
 
 use crate::Error;
-use crate::export::CellTiles;
+use crate::export::{CellTiles, CpuStrips, StripSource};
 use crate::matching::{CpuScorer, Scorer};
+use crate::tile::{Coverage, CpuCoverage};
 
 /// Where the kernels should run.
 ///

@@ -1,22 +1,30 @@
-//! Dispatch of `shaders/rasterize.wgsl`: the black coverage of a batch of candidate tiles by
-//! supersampling their flattened outlines (section 4.1), per k x k sub-cell, for the searches that
-//! evaluate thousands of candidate geometries. [`CpuCoverage`] is the CPU twin, built on
-//! [`tile::rasterize`](crate::tile::rasterize); the GPU computes the same inside test in `f32`,
-//! so a sample lying within rounding of an edge may differ (a few per tile).
+//! Dispatch of `shaders/rasterize.wgsl`: the black coverage of a batch of tiles by supersampling
+//! their flattened outlines (section 4.1), per k x k sub-cell, a [`Coverage`] whose CPU twin is
+//! [`CpuCoverage`]; the GPU computes the same inside test in `f32`, so a sample lying within
+//! rounding of an edge may differ (a few per tile).
 
 use std::sync::Arc;
 
 use bytemuck::{Pod, Zeroable};
-use rayon::prelude::*;
 
 use super::context::{GpuContext, words};
+use super::kernels::Kernel;
+#[cfg(test)]
+use super::kernels::layout;
 use crate::Error;
-use crate::tile::{Outline, Raster, rasterize};
+use crate::tile::{Coverage, Outline, check_coverage};
+#[cfg(test)]
+use crate::tile::{MAX_SAMPLES, MAX_SUBCELLS};
 
-const SHADER: &str = include_str!("../../shaders/rasterize.wgsl");
-/// Most samples per side (`32 MAX_WORDS` in the shader) and most sub-cells per side.
-pub const MAX_SAMPLES: usize = 1024;
-pub const MAX_SUBCELLS: usize = 8;
+/// `shaders/rasterize.wgsl`.
+pub(super) const KERNEL: Kernel = Kernel {
+    file: "rasterize.wgsl",
+    source: include_str!("../../shaders/rasterize.wgsl"),
+    #[cfg(test)]
+    params: layout!("Params", RasterParams { n_tiles, size, k, words }),
+    #[cfg(test)]
+    constants: &[("MAX_WORDS", MAX_SAMPLES as u32 / 32), ("MAX_CELLS", (MAX_SUBCELLS * MAX_SUBCELLS) as u32)],
+};
 
 /// The shader's `Params`.
 #[repr(C)]
@@ -26,51 +34,6 @@ struct RasterParams {
     size: u32,
     k: u32,
     words: u32,
-}
-
-/// Computes, for each outline, its black samples per sub-cell: `samples x samples` point samples
-/// of the unit tile, counted in each of its `k x k` sub-cells (row-major, `k * k` counts per
-/// outline); a sub-cell's density is its count over `(samples / k)^2`.
-pub trait Coverage: Sync {
-    /// One line naming the device.
-    fn name(&self) -> String;
-    fn coverage(&self, outlines: &[Outline], samples: usize, k: usize) -> Result<Vec<u32>, Error>;
-}
-
-fn check(samples: usize, k: usize) -> Result<(), Error> {
-    if !(1..=MAX_SUBCELLS).contains(&k) || samples == 0 || samples > MAX_SAMPLES || !samples.is_multiple_of(k) {
-        return Err(Error::Param(format!(
-            "coverage of {samples} samples in {k} x {k} sub-cells: need k in 1..={MAX_SUBCELLS} dividing samples <= {MAX_SAMPLES}"
-        )));
-    }
-    Ok(())
-}
-
-/// The black samples of each k x k sub-cell of a raster (the counts behind
-/// `Raster::cell_fractions`).
-pub fn cell_counts(raster: &Raster, k: usize) -> Vec<u32> {
-    let c = raster.size / k;
-    let mut out = vec![0u32; k * k];
-    for (y, line) in raster.black.chunks_exact(raster.size).enumerate() {
-        for (x, _) in line.iter().enumerate().filter(|(_, b)| **b) {
-            out[(y / c) * k + x / c] += 1;
-        }
-    }
-    out
-}
-
-/// The CPU twin: [`rasterize`] then [`cell_counts`], in parallel over outlines.
-pub struct CpuCoverage;
-
-impl Coverage for CpuCoverage {
-    fn name(&self) -> String {
-        format!("CPU (rayon, {} threads)", rayon::current_num_threads())
-    }
-
-    fn coverage(&self, outlines: &[Outline], samples: usize, k: usize) -> Result<Vec<u32>, Error> {
-        check(samples, k)?;
-        Ok(outlines.par_iter().flat_map_iter(|o| cell_counts(&rasterize(o, samples), k)).collect())
-    }
 }
 
 /// The rasterisation kernel on the shared device.
@@ -101,7 +64,7 @@ impl Coverage for GpuRasterizer {
     }
 
     fn coverage(&self, outlines: &[Outline], samples: usize, k: usize) -> Result<Vec<u32>, Error> {
-        check(samples, k)?;
+        check_coverage(samples, k)?;
         let gpu = &self.gpu;
         let limit = gpu.max_binding(u64::MAX);
         // Chunks of consecutive outlines whose segments, tiles and counts each fit one binding.
@@ -123,7 +86,7 @@ impl Coverage for GpuRasterizer {
         }
         let mut out = Vec::with_capacity(outlines.len() * k * k);
         gpu.job(|gpu| {
-            let pipeline = gpu.pipeline("rasterize", SHADER, "coverage", &[])?;
+            let pipeline = KERNEL.pipeline(gpu, "coverage", &[])?;
             for &(from, to) in &chunks {
                 let batch = &outlines[from..to];
                 let mut segs: Vec<[f32; 4]> = Vec::new();

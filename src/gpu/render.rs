@@ -1,5 +1,5 @@
 //! Dispatch of `shaders/render.wgsl`: the halftone of a plan, strip by strip, byte for byte what
-//! [`CpuHalftone::strip`] produces (its GPU twin), for [`write_halftone_with`] to stream into a
+//! [`CpuHalftone::strip`](crate::export::CpuHalftone::strip) produces (its GPU twin), for [`write_halftone_with`] to stream into a
 //! PNG so that host memory stays bounded by a batch of strips whatever the wall's size.
 //!
 //! Both renderers start from the same [`rasterize`] raster of each geometry and rotation; the host
@@ -15,11 +15,25 @@ use rayon::prelude::*;
 
 use super::Place;
 use super::context::GpuContext;
+use super::kernels::Kernel;
+#[cfg(test)]
+use super::kernels::layout;
 use crate::Error;
-use crate::export::{CellTiles, CpuHalftone, Staged, line_bytes, write_halftone_with};
+use crate::export::{CellTiles, Staged, StripSource, line_bytes, write_halftone_with};
 use crate::tile::{Raster, rasterize};
 
-const SHADER: &str = include_str!("../../shaders/render.wgsl");
+/// `shaders/render.wgsl`.
+pub(super) const KERNEL: Kernel = Kernel {
+    file: "render.wgsl",
+    source: include_str!("../../shaders/render.wgsl"),
+    #[cfg(test)]
+    params: layout!("Params", RenderParams { cols, px, stride, width, line0, lines, row0, groups_x }),
+    #[cfg(test)]
+    constants: &[("NONE", NONE)],
+};
+
+/// A cell with no tile (`NONE` in the shader; `u32::MAX` in [`CellTiles`]): white.
+const NONE: u32 = u32::MAX;
 /// Bytes of lines rendered per batch (one cell row at least).
 pub const BATCH_BYTES: usize = 32 << 20;
 /// Largest cell size in pixels: runs store pixel positions in 16 bits.
@@ -37,37 +51,6 @@ struct RenderParams {
     lines: u32,
     row0: u32,
     groups_x: u32,
-}
-
-/// Something that fills the packed lines of cell row `r` (`px * line_bytes` bytes), as
-/// [`write_halftone_with`] asks for them.
-pub trait StripSource {
-    /// One line naming the device.
-    fn name(&self) -> String;
-    fn strip(&mut self, r: usize, out: &mut [u8]) -> Result<(), Error>;
-}
-
-/// The CPU renderer as a [`StripSource`].
-pub struct CpuStrips<'a> {
-    tiles: &'a CellTiles,
-    cpu: CpuHalftone,
-}
-
-impl<'a> CpuStrips<'a> {
-    pub fn new(tiles: &'a CellTiles, px: usize) -> Self {
-        CpuStrips { tiles, cpu: CpuHalftone::new(tiles, px) }
-    }
-}
-
-impl StripSource for CpuStrips<'_> {
-    fn name(&self) -> String {
-        "CPU".into()
-    }
-
-    fn strip(&mut self, r: usize, out: &mut [u8]) -> Result<(), Error> {
-        self.cpu.strip(self.tiles, r, out);
-        Ok(())
-    }
 }
 
 /// The black runs `first | end << 16` of each pixel row of `raster`, appended to `runs`, with
@@ -158,7 +141,7 @@ impl<'a> GpuHalftone<'a> {
             return Err(gpu.too_large("a line, a cell row or the runs in one storage binding".into()).into());
         }
         gpu.clone().job(|_| {
-            let pipeline = gpu.pipeline("render", SHADER, "strip", &[])?;
+            let pipeline = KERNEL.pipeline(&gpu, "strip", &[])?;
             let uniform = gpu.uniform("render params", &RenderParams::zeroed());
             let cells =
                 gpu.buffer("cells", cell_bytes as u64, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST);
@@ -202,7 +185,7 @@ impl<'a> GpuHalftone<'a> {
                 let row1 = (line0 + lines).div_ceil(px);
                 let cells: Vec<u32> = me.tiles.cells[row0 * cols..row1 * cols]
                     .iter()
-                    .map(|&(t, rot)| if t == u32::MAX { u32::MAX } else { t * 4 + rot as u32 % 4 })
+                    .map(|&(t, rot)| if t == NONE { NONE } else { t * 4 + rot as u32 % 4 })
                     .collect();
                 gpu.queue.write_buffer(&me.cells, 0, bytemuck::cast_slice(&cells));
                 let groups = (lines * stride).div_ceil(4).div_ceil(64);

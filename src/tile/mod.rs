@@ -12,9 +12,11 @@
 //! tile is the exact area of the polygon obtained by flattening its outline ([`Outline::area`]); the
 //! renderer rasterises that same polygon, so what is cut is what was counted.
 
+mod coverage;
 mod geometry;
 mod raster;
 
+pub use coverage::{Coverage, CpuCoverage, MAX_SAMPLES, MAX_SUBCELLS, cell_counts, check_coverage};
 pub use geometry::{Outline, Rule, Shape, TileGeometry};
 pub use raster::{Raster, rasterize};
 
