@@ -14,10 +14,11 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use egui::{Rect, pos2, vec2};
 use wangfab::density::{LoadOptions, Mapping, RangeMode, density_map, load_field};
+use wangfab::tile::CpuCoverage;
 use wangfab::viewer::canvas::{Camera, plan_region};
 use wangfab::viewer::params::Params;
 use wangfab::viewer::pipeline::{Input, Scene, Tiler};
-use wangfab::viewer::raster::{Rasters, Region, render};
+use wangfab::viewer::raster::{Rasters, Region, Scale, render};
 use wangfab::viewer::views::View;
 
 fn square_input(cells: usize) -> Input {
@@ -51,7 +52,7 @@ fn psi_change(c: &mut Criterion) {
             params.psi = if flip { 0.1 } else { 0.08 };
             let (scene, _) = tiler.tile(&input, &params, 200).unwrap();
             let region = Region { col: 0, row: 0, cols: 200, rows: 200 };
-            render(&scene, View::Halftone, region, &mut Rasters::new(4))
+            render(&scene, View::Halftone, region, Scale { px: 4, bin: 1 }, &mut Rasters::new(4), &CpuCoverage).unwrap()
         })
     });
     g.finish();
@@ -77,9 +78,9 @@ fn pan(c: &mut Criterion) {
             }
             let visible = camera.visible(rect, 1000, 1000).unwrap();
             if shown.is_none_or(|s| !s.contains(&visible)) {
-                let (region, px) = plan_region(visible, 1000, 1000, camera.zoom, 1.0);
-                assert_eq!(px, 8);
-                let image = render(&scene, View::Halftone, region, &mut rasters);
+                let (region, scale) = plan_region(visible, 1000, 1000, camera.zoom, 1.0);
+                assert_eq!(scale, Scale { px: 8, bin: 1 });
+                let image = render(&scene, View::Halftone, region, scale, &mut rasters, &CpuCoverage).unwrap();
                 shown = Some(region);
                 return image.size[0];
             }
@@ -87,9 +88,9 @@ fn pan(c: &mut Criterion) {
         })
     });
     let visible = camera.visible(rect, 1000, 1000).unwrap();
-    let (region, _) = plan_region(visible, 1000, 1000, camera.zoom, 1.0);
+    let (region, scale) = plan_region(visible, 1000, 1000, camera.zoom, 1.0);
     g.bench_function("re-render 1000x1000 view region (8 px/cell, 1280x800 + margin)", |b| {
-        b.iter(|| render(&scene, View::Halftone, region, &mut rasters))
+        b.iter(|| render(&scene, View::Halftone, region, scale, &mut rasters, &CpuCoverage).unwrap())
     });
     g.finish();
 }

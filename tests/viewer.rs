@@ -40,6 +40,7 @@ fn main() -> ExitCode {
             "the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does",
             the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does,
         ),
+        ("every_view_shows_the_true_tone_at_every_zoom", every_view_shows_the_true_tone_at_every_zoom),
     ])
 }
 
@@ -261,4 +262,72 @@ fn the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does(_: &Arc<GpuContext>
     let v = viewer_with(&window, Params { cols: 16, ..Params::default() });
     let mut h = harness(window, v);
     h.render().expect("a frame");
+}
+
+/// The mean light of the screen pixels over the grid in `pane` against the light of the cells
+/// under them (1 - the density of the tile, or of the target, in linear terms): the two means of
+/// what the eye averages, from the frame as presented.
+fn tone(h: &mut Harness<'static, Viewer>, pane: egui::Rect, target: bool) -> (f64, f64) {
+    let image = h.render().expect("a frame");
+    let v = h.state();
+    let scene = v.scene.clone().expect("a tiling");
+    let (cols, rows) = (scene.cols(), scene.rows());
+    let crop = pane.intersect(v.canvas.grid_rect(pane, cols, rows)).shrink(2.0);
+    let (mut seen, mut want, mut n) = (0.0, 0.0, 0.0);
+    for y in crop.min.y.ceil() as u32..crop.max.y.floor() as u32 {
+        for x in crop.min.x.ceil() as u32..crop.max.x.floor() as u32 {
+            let at = v.canvas.camera.to_cell(pane, egui::pos2(x as f32 + 0.5, y as f32 + 0.5));
+            let cell = (at.y as usize).min(rows - 1) * cols + (at.x as usize).min(cols - 1);
+            let d = if target { scene.plan.target.density[cell] } else { scene.densities[cell] };
+            want += 1.0 - d;
+            seen += egui::ecolor::linear_f32_from_gamma_u8(image.get_pixel(x, y)[0]) as f64;
+            n += 1.0;
+        }
+    }
+    assert!(n > 1000.0, "{n} pixels of the grid in {crop:?}");
+    (seen / n, want / n)
+}
+
+/// Fit, zoomed out to several cells a pixel and in to several pixels a cell: on the halftone and
+/// the target, alone and side by side, the mean light on screen is the cells' within 1% (point
+/// sampling a halftone, or a grey ramp in sRGB steps, misses by far more).
+fn every_view_shows_the_true_tone_at_every_zoom(_: &Arc<GpuContext>) {
+    let mut h = sample(180);
+    let check = |h: &mut Harness<'static, Viewer>, what: &str| {
+        let rect = h.state().canvas_rect.expect("the canvas was drawn");
+        let mid = rect.center().x;
+        let panes = match h.state().layout {
+            Layout::SideBySide => vec![
+                (egui::Rect::from_min_max(rect.min, egui::pos2(mid - 2.0, rect.max.y)), true),
+                (egui::Rect::from_min_max(egui::pos2(mid + 2.0, rect.min.y), rect.max), false),
+            ],
+            _ => vec![(rect, h.state().view == View::Target)],
+        };
+        for (pane, target) in panes {
+            let (seen, want) = tone(h, pane, target);
+            let zoom = h.state().canvas.camera.zoom;
+            assert!(
+                (seen - want).abs() <= 0.01,
+                "{what}, zoom {zoom}, target {target}: light {seen:.4} on screen, {want:.4} in the cells"
+            );
+        }
+    };
+    for view in ["Halftone", "Target"] {
+        h.get_by_label(view).click();
+        h.run();
+        check(&mut h, view);
+        for zoom in [0.3f32, 0.55, 1.0, 1.7, 2.0, 3.4, 6.0, 11.0] {
+            h.state_mut().canvas.camera.zoom = zoom;
+            h.run();
+            check(&mut h, view);
+        }
+        h.state_mut().canvas.fitted = None;
+        h.run();
+    }
+    h.get_by_label("Side by side").click();
+    h.run();
+    check(&mut h, "side by side");
+    h.state_mut().canvas.camera.zoom = 0.45;
+    h.run();
+    check(&mut h, "side by side");
 }

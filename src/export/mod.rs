@@ -7,7 +7,7 @@ mod plot;
 mod render;
 mod staged;
 
-pub use maps::{write_error_map, write_placement_map};
+pub use maps::{ERROR_SCALE, heat, size_colour, write_error_map, write_placement_map};
 pub use plot::{ParetoCurve, SweepPoint, write_pareto_plot, write_sweep_plot};
 pub use render::{
     CellTiles, CpuHalftone, CpuStrips, StripSource, line_bytes, render_cells, write_halftone, write_halftone_with,

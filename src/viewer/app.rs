@@ -19,7 +19,8 @@ use super::source::{Source, open, plan_target};
 use super::views::{Layout, View};
 use super::worker::{Reply, Worker};
 use super::{plot, stats};
-use crate::gpu::GpuContext;
+use crate::gpu::{DeviceChoice, GpuContext, GpuError, Place};
+use crate::tile::CpuCoverage;
 
 /// How the viewer starts.
 #[derive(Default)]
@@ -65,7 +66,12 @@ pub struct Viewer {
     pub device: String,
     pub view: View,
     pub layout: Layout,
-    canvas: Canvas,
+    pub canvas: Canvas,
+    /// The window's device, and the device choice the canvas renders with.
+    gpu: Option<Arc<GpuContext>>,
+    canvas_device: Option<DeviceChoice>,
+    /// The rectangle of the canvas in the last frame.
+    pub canvas_rect: Option<Rect>,
     /// What the pointer is over.
     pub hover: Option<String>,
     /// The last message (an error, a file written).
@@ -87,7 +93,7 @@ pub struct Viewer {
 impl Viewer {
     pub fn new(options: ViewerOptions) -> Viewer {
         let mut v = Viewer {
-            worker: Worker::start(options.gpu),
+            worker: Worker::start(options.gpu.clone()),
             params: options.params,
             input: None,
             cols_fixed: false,
@@ -101,6 +107,9 @@ impl Viewer {
             view: View::Halftone,
             layout: Layout::Single,
             canvas: Canvas::default(),
+            gpu: options.gpu,
+            canvas_device: None,
+            canvas_rect: None,
             hover: None,
             status: String::new(),
             path_field: String::new(),
@@ -445,7 +454,10 @@ impl Viewer {
         ui.separator();
         ui.heading("Statistics");
         match &self.scene {
-            Some(scene) => stats::ui(ui, scene, &self.times, &self.device),
+            Some(scene) => {
+                stats::ui(ui, scene, &self.times, &self.device);
+                ui.small(format!("halftone view supersampled on {}", self.canvas.coverage_name()));
+            }
             None => {
                 ui.label("open an image, density map, plan, tile set or brick board");
             }
@@ -510,7 +522,9 @@ impl Viewer {
                 ]
             }
         };
-        self.canvas.follow_grid(scene.cols(), scene.rows(), panes[0].0.size());
+        self.canvas_on_device();
+        self.canvas_rect = Some(rect);
+        self.canvas.follow_grid(scene.cols(), scene.rows(), panes[0].0.size(), ui.pixels_per_point());
         let pointer = response.hover_pos();
         let pane = pointer.and_then(|p| panes.iter().find(|(r, _)| r.contains(p))).map_or(panes[0].0, |(r, _)| *r);
         self.canvas.camera.handle(ui, &response, pane);
@@ -521,20 +535,44 @@ impl Viewer {
                 self.canvas.prepare(ui, &scene, self.scene_id, View::Target, rect);
                 self.canvas.prepare(ui, &scene, self.scene_id, View::Halftone, rect);
                 let x = rect.min.x + f * rect.width();
-                self.canvas.paint(ui, View::Target, rect, rect);
-                self.canvas.paint(ui, View::Halftone, rect, Rect::from_min_max(rect.min, pos2(x, rect.max.y)));
+                let grid = (scene.cols(), scene.rows());
+                self.canvas.paint(ui, View::Target, rect, rect, grid);
+                self.canvas.paint(ui, View::Halftone, rect, Rect::from_min_max(rect.min, pos2(x, rect.max.y)), grid);
                 painter.line_segment([pos2(x, rect.min.y), pos2(x, rect.max.y)], (2.0, Color32::from_rgb(220, 40, 40)));
             }
             _ => {
                 for &(r, v) in &panes {
                     self.canvas.prepare(ui, &scene, self.scene_id, v, r);
-                    self.canvas.paint(ui, v, r, r);
+                    self.canvas.paint(ui, v, r, r, (scene.cols(), scene.rows()));
                 }
             }
+        }
+        if let Some(why) = self.canvas.fallback.take() {
+            self.status = why;
         }
         self.hover = pointer
             .and_then(|p| self.canvas.cell_at(pane, p, scene.cols(), scene.rows()))
             .map(|(c, r)| describe(&scene, c, r));
+    }
+}
+
+impl Viewer {
+    /// Supersamples the halftone view where the device parameter says, as matching does: the
+    /// window's device for the GPU (the automatic choice takes it when it is a hardware GPU).
+    fn canvas_on_device(&mut self) {
+        if self.canvas_device == Some(self.params.device) {
+            return;
+        }
+        self.canvas_device = Some(self.params.device);
+        let gpu = self.gpu.clone();
+        let coverage = match Place::choose(self.params.device, || gpu.ok_or(GpuError::NoAdapter)) {
+            Ok(place) => place.rasterizer(),
+            Err(e) => {
+                self.status = format!("halftone view on the CPU: {e}");
+                Box::new(CpuCoverage)
+            }
+        };
+        self.canvas.set_coverage(coverage);
     }
 }
 

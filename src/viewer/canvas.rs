@@ -1,6 +1,7 @@
 //! The zoomable canvas: a camera (centre in cells, points per cell), wheel / pinch zoom about the
 //! pointer and drag to pan, and one texture per view holding the visible cells (plus a margin, so
-//! that panning re-renders only now and then) at screen resolution.
+//! that panning re-renders only now and then) at screen resolution or just below it ([`Scale`]),
+//! its pixels coverage-correct (`raster.rs`) and made on the viewer's device.
 
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
@@ -8,8 +9,9 @@ use std::time::{Duration, Instant};
 use egui::{Color32, Pos2, Rect, Response, TextureHandle, TextureOptions, Ui, Vec2, pos2};
 
 use super::pipeline::Scene;
-use super::raster::{Rasters, Region, render};
+use super::raster::{Rasters, Region, Scale, render};
 use super::views::View;
+use crate::tile::{Coverage, CpuCoverage};
 
 /// Largest side of a view texture, in pixels.
 pub const MAX_TEXTURE: usize = 4096;
@@ -32,11 +34,44 @@ impl Default for Camera {
     }
 }
 
+/// The zoom levels at which cells fall on whole screen pixels: `n` physical pixels per cell, or
+/// one pixel per `n` cells (`n` whole), `ppp` physical pixels per point. Only at these is every
+/// texel shown exactly once: egui filters textures in gamma space, so a texture scaled by any
+/// other factor darkens wherever black and white texels mix, and the tone on screen is wrong.
+pub fn snap(zoom: f32, ppp: f32, down: bool) -> f32 {
+    let z = (zoom * ppp).max(1.0 / 65536.0);
+    let level = if z >= 1.0 - 1e-4 {
+        (if down { (z + 1e-4).floor() } else { z.round() }).max(1.0)
+    } else {
+        let n = 1.0 / z;
+        1.0 / (if down { (n - 1e-4).ceil() } else { n.round() }).max(1.0)
+    };
+    level / ppp
+}
+
+/// The level next to `level` (see [`snap`]) upwards or downwards.
+fn next_level(level: f32, ppp: f32, up: bool) -> f32 {
+    let z = level * ppp;
+    let next = if z >= 1.0 - 1e-4 {
+        if up {
+            z.round() + 1.0
+        } else if z.round() > 1.0 {
+            z.round() - 1.0
+        } else {
+            0.5
+        }
+    } else {
+        let n = (1.0 / z).round();
+        if up { 1.0 / (n - 1.0).max(1.0) } else { 1.0 / (n + 1.0) }
+    };
+    next / ppp
+}
+
 impl Camera {
-    /// The whole grid in `size`.
-    pub fn fit(cols: usize, rows: usize, size: Vec2) -> Camera {
+    /// The whole grid in `size` at the largest zoom level that fits.
+    pub fn fit(cols: usize, rows: usize, size: Vec2, ppp: f32) -> Camera {
         let zoom = (size.x / cols as f32).min(size.y / rows as f32).max(1e-3);
-        Camera { center: pos2(cols as f32 / 2.0, rows as f32 / 2.0), zoom }
+        Camera { center: pos2(cols as f32 / 2.0, rows as f32 / 2.0), zoom: snap(zoom, ppp, true) }
     }
 
     pub fn to_screen(&self, rect: Rect, cell: Pos2) -> Pos2 {
@@ -58,22 +93,16 @@ impl Camera {
         (c1 > c0 && r1 > r0).then_some(Region { col: c0, row: r0, cols: c1 - c0, rows: r1 - r0 })
     }
 
-    /// Zooms by `factor` keeping the cell under `anchor` in place; at one or more physical pixels
-    /// per cell the zoom is snapped to whole pixels, so that cells map onto the pixel grid.
+    /// Zooms by `factor` keeping the cell under `anchor` in place, to the nearest zoom level
+    /// ([`snap`]); a small step that rounding would undo moves one level.
     pub fn zoom_about(&mut self, rect: Rect, anchor: Pos2, factor: f32, pixels_per_point: f32) {
         let before = self.to_cell(rect, anchor);
-        let mut zoom = (self.zoom * factor).clamp(1e-3, MAX_ZOOM);
-        if zoom * pixels_per_point >= 1.0 {
-            let snapped = (zoom * pixels_per_point).round() / pixels_per_point;
-            // Keep a small step moving: one pixel further when rounding undoes it.
-            let step = if factor > 1.0 { 1.0 } else { -1.0 };
-            zoom = if snapped == self.zoom && factor != 1.0 {
-                (self.zoom * pixels_per_point + step).max(1.0) / pixels_per_point
-            } else {
-                snapped
-            };
+        let current = snap(self.zoom, pixels_per_point, false);
+        let mut zoom = snap((self.zoom * factor).clamp(1e-3, MAX_ZOOM), pixels_per_point, false);
+        if zoom == current && factor != 1.0 {
+            zoom = next_level(current, pixels_per_point, factor > 1.0);
         }
-        self.zoom = zoom.max(1e-3);
+        self.zoom = zoom.clamp(1e-3, MAX_ZOOM);
         let after = self.to_cell(rect, anchor);
         self.center += before - after;
     }
@@ -101,95 +130,157 @@ impl Camera {
 struct Layer {
     scene: u64,
     region: Region,
-    px: usize,
+    scale: Scale,
     texture: TextureHandle,
 }
 
 /// Textures of the views of the current scene.
-#[derive(Default)]
 pub struct Canvas {
     pub camera: Camera,
     /// Whether the camera was set for the current grid (fit on the first scene).
     pub fitted: Option<(usize, usize)>,
     layers: HashMap<View, Layer>,
     rasters: Option<Rasters>,
+    /// Where halftone tiles are supersampled: the window's GPU or the CPU.
+    coverage: Box<dyn Coverage>,
+    /// Why the last render fell back to the CPU, for the status line.
+    pub fallback: Option<String>,
     /// Time of the last re-render, for the timing log.
     pub last_render: Option<Duration>,
 }
 
-/// Pixels per cell and the region to render for `visible` at `zoom` points per cell.
-pub fn plan_region(visible: Region, cols: usize, rows: usize, zoom: f32, ppp: f32) -> (Region, usize) {
-    let mut px = ((zoom * ppp).ceil() as usize).clamp(1, MAX_PX);
-    // A margin of half the visible size on each side: panning re-renders only when it leaves it.
-    let (mc, mr) = (visible.cols.div_ceil(2), visible.rows.div_ceil(2));
-    let c0 = visible.col.saturating_sub(mc);
-    let r0 = visible.row.saturating_sub(mr);
-    let mut region = Region {
-        col: c0,
-        row: r0,
-        cols: (visible.col + visible.cols + mc).min(cols) - c0,
-        rows: (visible.row + visible.rows + mr).min(rows) - r0,
-    };
-    let side = region.cols.max(region.rows);
-    if side * px > MAX_TEXTURE {
-        // Drop the margin first, then the resolution.
-        region = visible;
-        px = px.min((MAX_TEXTURE / visible.cols.max(visible.rows)).max(1));
-        if region.cols > MAX_TEXTURE {
-            region.cols = MAX_TEXTURE;
+impl Default for Canvas {
+    fn default() -> Self {
+        Canvas::new(Box::new(CpuCoverage))
+    }
+}
+
+/// The scale and the region to render for `visible` at `zoom` points per cell: the visible cells
+/// and a margin of half their size on each side (panning re-renders only when it leaves it),
+/// aligned to whole blocks when zoomed out; within [`MAX_TEXTURE`] pixels a side by dropping the
+/// margin first, then resolution.
+pub fn plan_region(visible: Region, cols: usize, rows: usize, zoom: f32, ppp: f32) -> (Region, Scale) {
+    let mut scale = Scale::for_zoom(zoom * ppp, MAX_PX);
+    let margin = |v: Region| {
+        let (mc, mr) = (v.cols.div_ceil(2), v.rows.div_ceil(2));
+        let (c0, r0) = (v.col.saturating_sub(mc), v.row.saturating_sub(mr));
+        Region {
+            col: c0,
+            row: r0,
+            cols: (v.col + v.cols + mc).min(cols) - c0,
+            rows: (v.row + v.rows + mr).min(rows) - r0,
         }
-        if region.rows > MAX_TEXTURE {
-            region.rows = MAX_TEXTURE;
+    };
+    let mut region = margin(visible);
+    if scale.pixels(region.cols.max(region.rows)) > MAX_TEXTURE {
+        region = visible;
+        while scale.pixels(region.cols.max(region.rows)) > MAX_TEXTURE {
+            scale = if scale.px > 1 { Scale { px: scale.px - 1, bin: 1 } } else { Scale { px: 1, bin: scale.bin + 1 } };
         }
     }
-    (region, px)
+    if scale.bin > 1 {
+        // Blocks on a fixed lattice, so that panning does not shift what a pixel averages.
+        let (c0, r0) = (region.col / scale.bin * scale.bin, region.row / scale.bin * scale.bin);
+        region = Region { col: c0, row: r0, cols: region.col + region.cols - c0, rows: region.row + region.rows - r0 };
+    }
+    (region, scale)
 }
 
 impl Canvas {
+    /// A canvas whose halftone tiles are supersampled on `coverage`.
+    pub fn new(coverage: Box<dyn Coverage>) -> Canvas {
+        Canvas {
+            camera: Camera::default(),
+            fitted: None,
+            layers: HashMap::new(),
+            rasters: None,
+            coverage,
+            fallback: None,
+            last_render: None,
+        }
+    }
+
+    /// Where halftone tiles are supersampled.
+    pub fn coverage_name(&self) -> String {
+        self.coverage.name()
+    }
+
+    /// Supersamples halftone tiles on `coverage` from now on.
+    pub fn set_coverage(&mut self, coverage: Box<dyn Coverage>) {
+        self.coverage = coverage;
+        self.clear();
+    }
+
+    /// Where the grid of `cols x rows` cells lies on screen when the camera maps into `rect`.
+    pub fn grid_rect(&self, rect: Rect, cols: usize, rows: usize) -> Rect {
+        Rect::from_min_max(
+            self.camera.to_screen(rect, pos2(0.0, 0.0)),
+            self.camera.to_screen(rect, pos2(cols as f32, rows as f32)),
+        )
+    }
+
     /// Forgets the rendered textures and rasters (a new scene numbers its geometries anew).
     pub fn clear(&mut self) {
         self.layers.clear();
         self.rasters = None;
     }
 
-    /// Makes sure `view`'s texture covers what `rect` shows of `scene`, re-rendering if needed.
+    /// Makes sure `view`'s texture covers what `rect` shows of `scene` at the scale the zoom asks
+    /// for, re-rendering if not.
     pub fn prepare(&mut self, ui: &Ui, scene: &Scene, scene_id: u64, view: View, rect: Rect) {
-        let Some(visible) = self.camera.visible(rect, scene.cols(), scene.rows()) else { return };
         let ppp = ui.pixels_per_point();
-        let want_px = ((self.camera.zoom * ppp).ceil() as usize).clamp(1, MAX_PX);
-        if let Some(l) = self.layers.get(&view) {
-            let px_ok = l.px == want_px || (l.px < want_px && l.region.cols.max(l.region.rows) * want_px > MAX_TEXTURE);
-            if l.scene == scene_id && px_ok && l.region.contains(&visible) {
-                return;
-            }
+        self.camera.zoom = snap(self.camera.zoom, ppp, false);
+        let Some(visible) = self.camera.visible(rect, scene.cols(), scene.rows()) else { return };
+        let (region, scale) = plan_region(visible, scene.cols(), scene.rows(), self.camera.zoom, ppp);
+        if let Some(l) = self.layers.get(&view)
+            && l.scene == scene_id
+            && l.scale == scale
+            && l.region.contains(&visible)
+        {
+            return;
         }
-        let (region, px) = plan_region(visible, scene.cols(), scene.rows(), self.camera.zoom, ppp);
         let start = Instant::now();
-        if self.rasters.as_ref().is_none_or(|r| r.px() != px) {
-            self.rasters = Some(Rasters::new(px));
+        if self.rasters.as_ref().is_none_or(|r| r.px() != scale.px) {
+            self.rasters = Some(Rasters::new(scale.px));
         }
-        let image = render(scene, view, region, self.rasters.as_mut().expect("made above"));
-        let options =
-            if (px as f32) > self.camera.zoom * ppp * 1.01 { TextureOptions::LINEAR } else { TextureOptions::NEAREST };
+        let rasters = self.rasters.as_mut().expect("made above");
+        let image = match render(scene, view, region, scale, rasters, self.coverage.as_ref()) {
+            Ok(image) => image,
+            Err(e) => {
+                // The device failed: say so, and supersample on the CPU from now on.
+                self.fallback = Some(format!("{} failed ({e}); rendering on the CPU", self.coverage.name()));
+                self.coverage = Box::new(CpuCoverage);
+                render(scene, view, region, scale, rasters, &CpuCoverage).expect("the CPU path does not fail")
+            }
+        };
+        // Shown 1:1 at every zoom level; scaled (and filtered) only where the texture limit cut
+        // the resolution.
+        let texel = if scale.bin > 1 { scale.bin as f32 } else { 1.0 / scale.px as f32 } * self.camera.zoom;
+        let exact = (texel * ppp - 1.0).abs() < 0.01;
+        let options = if exact { TextureOptions::NEAREST } else { TextureOptions::LINEAR };
         match self.layers.get_mut(&view) {
             Some(l) => {
                 l.texture.set(image, options);
-                (l.scene, l.region, l.px) = (scene_id, region, px);
+                (l.scene, l.region, l.scale) = (scene_id, region, scale);
             }
             None => {
                 let texture = ui.ctx().load_texture(format!("wangfab-{}", view.name()), image, options);
-                self.layers.insert(view, Layer { scene: scene_id, region, px, texture });
+                self.layers.insert(view, Layer { scene: scene_id, region, scale, texture });
             }
         }
         self.last_render = Some(start.elapsed());
     }
 
-    /// Paints `view`'s texture where its cells lie in `rect` (clipped to `clip`).
-    pub fn paint(&self, ui: &Ui, view: View, rect: Rect, clip: Rect) {
+    /// Paints `view`'s texture where its cells lie in `rect` (clipped to `clip` and to the grid:
+    /// a last block of cells that the grid cuts short is drawn cut short).
+    pub fn paint(&self, ui: &Ui, view: View, rect: Rect, clip: Rect, grid: (usize, usize)) {
         let Some(l) = self.layers.get(&view) else { return };
         let r = l.region;
+        let size = l.texture.size();
+        let (cols, rows) = (l.scale.cells(size[0]), l.scale.cells(size[1]));
         let min = self.camera.to_screen(rect, pos2(r.col as f32, r.row as f32));
-        let max = self.camera.to_screen(rect, pos2((r.col + r.cols) as f32, (r.row + r.rows) as f32));
+        let max = self.camera.to_screen(rect, pos2((r.col + cols) as f32, (r.row + rows) as f32));
+        let clip = clip.intersect(self.grid_rect(rect, grid.0, grid.1));
         let uv = Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0));
         ui.painter().with_clip_rect(clip).image(l.texture.id(), Rect::from_min_max(min, max), uv, Color32::WHITE);
     }
@@ -203,7 +294,7 @@ impl Canvas {
 
     /// Fits the camera to the first grid; on a grid of another size (other columns, a preview)
     /// keeps showing the same part of the wall.
-    pub fn follow_grid(&mut self, cols: usize, rows: usize, size: Vec2) {
+    pub fn follow_grid(&mut self, cols: usize, rows: usize, size: Vec2, ppp: f32) {
         match self.fitted {
             Some((c, r)) if (c, r) == (cols, rows) => return,
             Some((c, _)) => {
@@ -211,8 +302,38 @@ impl Canvas {
                 self.camera.center = pos2(self.camera.center.x * s, self.camera.center.y * s);
                 self.camera.zoom /= s;
             }
-            None => self.camera = Camera::fit(cols, rows, size),
+            None => self.camera = Camera::fit(cols, rows, size, ppp),
         }
         self.fitted = Some((cols, rows));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every level is whole pixels per cell or whole cells per pixel; fitting never overflows;
+    /// a wheel step always moves, and back again.
+    #[test]
+    fn zoom_levels_map_cells_onto_whole_pixels() {
+        for ppp in [1.0f32, 1.5, 2.0] {
+            for zoom in [0.013f32, 0.3, 0.34, 0.5, 0.55, 0.99, 1.0, 1.2, 4.04, 17.6, 300.0] {
+                for down in [false, true] {
+                    let z = snap(zoom, ppp, down) * ppp;
+                    let whole = |x: f32| (x - x.round()).abs() < 1e-3;
+                    assert!(whole(z) || whole(1.0 / z), "ppp {ppp}, zoom {zoom}: {z} pixels per cell");
+                    if down {
+                        assert!(z <= zoom * ppp * (1.0 + 1e-4), "fit {zoom} x {ppp} overflows at {z}");
+                    }
+                }
+            }
+            let rect = Rect::from_min_size(pos2(0.0, 0.0), Vec2::splat(500.0));
+            let mut camera = Camera { center: pos2(10.0, 10.0), zoom: 1.0 / ppp };
+            for factor in [1.01f32, 1.01, 1.01, 0.99, 0.99, 0.99, 0.99] {
+                let before = camera.zoom;
+                camera.zoom_about(rect, rect.center(), factor, ppp);
+                assert!((camera.zoom > before) == (factor > 1.0), "{before} x {factor} -> {}", camera.zoom);
+            }
+        }
     }
 }

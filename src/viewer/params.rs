@@ -50,7 +50,7 @@ impl Default for Params {
             aim: Aim::Psi,
             gradient_threshold: o.score.gradient_threshold,
             seed: o.seed,
-            device: DeviceChoice::Cpu,
+            device: DeviceChoice::Auto,
         }
     }
 }

@@ -1,16 +1,22 @@
-//! Pixels of a rectangle of cells at `px` pixels per cell, for each view: the halftone from
-//! per-geometry rasters (made once per zoom level, for the geometries a region shows), and the
-//! per-cell maps (target, placement, error) with piece outlines. Only the visible cells are drawn,
-//! at screen resolution, so the picture stays crisp at every zoom.
+//! Pixels of a rectangle of cells for each view, with the tone a viewer owes a halftone: every
+//! pixel shows the mean of what it covers, in linear light, as the eye (and the error metric)
+//! averages. A halftone pixel is the black fraction of the tile area under it: counted on
+//! supersamples by a [`Coverage`] (the `rasterize.wgsl` kernel on the viewer's device, or its CPU
+//! twin) when a cell spans a few pixels, the tile's exact density at one pixel per cell, and the
+//! mean density of a block of cells when the view is zoomed out further ([`Scale`]). The maps
+//! (target, placement, error) are averaged the same way, so the side-by-side views agree in tone.
 
 use std::collections::HashMap;
 
+use egui::ecolor::{gamma_u8_from_linear_f32, linear_f32_from_gamma_u8};
 use egui::{Color32, ColorImage};
 use rayon::prelude::*;
 
 use super::pipeline::Scene;
 use super::views::View;
-use crate::tile::rasterize;
+use crate::Error;
+use crate::export::{heat, size_colour};
+use crate::tile::{Coverage, MAX_SUBCELLS, Outline, cell_counts, rasterize, rotate_square};
 
 /// A rectangle of cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,7 +36,46 @@ impl Region {
     }
 }
 
-/// Halftone pixels of the geometries at one `px`: per geometry its four rotations, row-major.
+/// How cells map onto texture pixels: `px x px` pixels per cell (`bin` 1), or one pixel per
+/// `bin x bin` cells (`px` 1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Scale {
+    pub px: usize,
+    pub bin: usize,
+}
+
+impl Scale {
+    /// The scale for `z` screen pixels per cell: never more texture pixels than screen pixels, so
+    /// the texture is only magnified on screen and no texel is skipped (a skipped texel is the
+    /// aliasing that turned a grey sky white).
+    pub fn for_zoom(z: f32, max_px: usize) -> Scale {
+        // Within rounding of a whole level (the camera's zoom levels), that level.
+        if z >= 1.0 - 1e-3 {
+            Scale { px: ((z + 1e-3).floor() as usize).clamp(1, max_px), bin: 1 }
+        } else {
+            Scale { px: 1, bin: ((1.0 / z.max(1e-6) - 1e-3).ceil() as usize).max(1) }
+        }
+    }
+
+    /// Texture pixels along `cells` cells.
+    pub fn pixels(&self, cells: usize) -> usize {
+        if self.bin > 1 { cells.div_ceil(self.bin) } else { cells * self.px }
+    }
+
+    /// Cells along `pixels` texture pixels (a partly filled last block counts whole).
+    pub fn cells(&self, pixels: usize) -> usize {
+        if self.bin > 1 { pixels * self.bin } else { pixels / self.px }
+    }
+}
+
+/// Supersamples per pixel side of a halftone tile at `px` pixels per cell: about 64 per tile
+/// side, and at least 2 per pixel.
+fn supersamples(px: usize) -> usize {
+    (64 / px).max(2)
+}
+
+/// Halftone pixels of the geometries at one `px` (2 or more): per geometry its four rotations,
+/// row-major.
 pub struct Rasters {
     px: usize,
     tiles: HashMap<u32, [Vec<Color32>; 4]>,
@@ -45,8 +90,19 @@ impl Rasters {
         self.px
     }
 
-    /// Rasterises the geometries of `region` not yet made.
-    fn prepare(&mut self, scene: &Scene, region: Region) {
+    /// Black supersamples per pixel of each outline: on `coverage` up to its sub-cell limit,
+    /// point-sampled on the CPU beyond it.
+    fn counts(&self, outlines: &[Outline], coverage: &dyn Coverage) -> Result<Vec<Vec<u32>>, Error> {
+        let (px, f) = (self.px, supersamples(self.px));
+        if px <= MAX_SUBCELLS {
+            let all = coverage.coverage(outlines, px * f, px)?;
+            return Ok(all.chunks_exact(px * px).map(<[u32]>::to_vec).collect());
+        }
+        Ok(outlines.par_iter().map(|o| cell_counts(&rasterize(o, px * f), px)).collect())
+    }
+
+    /// Makes the pixels of the geometries of `region` not yet made.
+    fn prepare(&mut self, scene: &Scene, region: Region, coverage: &dyn Coverage) -> Result<(), Error> {
         let mut missing: Vec<u32> = Vec::new();
         let cols = scene.cols();
         for r in region.row..region.row + region.rows {
@@ -56,55 +112,68 @@ impl Rasters {
                 }
             }
         }
-        let px = self.px;
-        let made: Vec<(u32, [Vec<Color32>; 4])> = missing
-            .into_par_iter()
-            .map(|g| {
-                let r = rasterize(&scene.tiles.geometries[g as usize].outline(), px);
-                let pix = |rot: u8| {
-                    r.rotated(rot).black.iter().map(|&b| if b { Color32::BLACK } else { Color32::WHITE }).collect()
-                };
-                (g, [pix(0), pix(1), pix(2), pix(3)])
-            })
-            .collect();
-        self.tiles.extend(made);
+        let outlines: Vec<Outline> = missing.iter().map(|&g| scene.tiles.geometries[g as usize].outline()).collect();
+        let counts = self.counts(&outlines, coverage)?;
+        let (px, f) = (self.px, supersamples(self.px));
+        let per_pixel = (f * f) as f32;
+        for (g, counts) in missing.into_iter().zip(counts) {
+            let pix = |rot: u8| {
+                rotate_square(&counts, px, rot).iter().map(|&n| white(n as f32 / per_pixel)).collect::<Vec<_>>()
+            };
+            self.tiles.insert(g, [pix(0), pix(1), pix(2), pix(3)]);
+        }
+        Ok(())
     }
 }
 
-/// The placement map's colours: orange for 4x4 pieces, green 2x2, blue 1x1 (as `placement.png`).
-pub fn size_colour(size: u8) -> Color32 {
-    match size {
-        1 => Color32::from_rgb(66, 118, 214),
-        2 => Color32::from_rgb(76, 175, 80),
-        4 => Color32::from_rgb(245, 145, 32),
-        _ => Color32::from_rgb(150, 90, 180),
+/// Linear light of an sRGB colour.
+fn linear(c: [u8; 3]) -> [f32; 3] {
+    c.map(linear_f32_from_gamma_u8)
+}
+
+/// The sRGB colour of linear light `c`.
+fn encode(c: [f32; 3]) -> Color32 {
+    let [r, g, b] = c.map(gamma_u8_from_linear_f32);
+    Color32::from_rgb(r, g, b)
+}
+
+/// The grey of a black fraction `d`: `1 - d` of the light in linear terms, as paper with `d` of
+/// its area black reflects.
+pub fn white(d: f32) -> Color32 {
+    encode([1.0 - d.clamp(0.0, 1.0); 3])
+}
+
+/// A cell's colour in `view`, in linear light (the halftone's is its tile's black fraction).
+fn cell_light(scene: &Scene, view: View, cell: usize) -> [f32; 3] {
+    let target = scene.plan.target.density[cell];
+    match view {
+        View::Halftone => [1.0 - scene.densities[cell] as f32; 3],
+        View::Target => [1.0 - target as f32; 3],
+        View::Placement => linear(size_colour(scene.size[cell] as usize)),
+        View::Error => linear(heat((target - scene.densities[cell]).abs())),
     }
 }
 
-/// Errors at or above this are drawn in the hottest colour (as `error.png`).
-pub const ERROR_SCALE: f64 = 0.25;
-
-/// Black (no error) through red to yellow-white (error >= 0.25).
-pub fn heat(e: f64) -> Color32 {
-    let t = (e / ERROR_SCALE).clamp(0.0, 1.0);
-    let ch = |a: f64| (a.clamp(0.0, 1.0) * 255.0).round() as u8;
-    Color32::from_rgb(ch(3.0 * t), ch(3.0 * t - 1.0), ch(3.0 * t - 2.0))
-}
-
-/// A density as grey: 0 white, 1 black.
-pub fn grey(d: f64) -> Color32 {
-    let v = ((1.0 - d).clamp(0.0, 1.0) * 255.0).round() as u8;
-    Color32::from_gray(v)
-}
-
-/// The pixels of `region` in `view`, `rasters.px()` pixels per cell.
-pub fn render(scene: &Scene, view: View, region: Region, rasters: &mut Rasters) -> ColorImage {
-    let px = rasters.px;
+/// The pixels of `region` in `view` at `scale`; halftone tiles of two or more pixels come from
+/// `rasters` (at `scale.px`), made on `coverage`.
+pub fn render(
+    scene: &Scene,
+    view: View,
+    region: Region,
+    scale: Scale,
+    rasters: &mut Rasters,
+    coverage: &dyn Coverage,
+) -> Result<ColorImage, Error> {
+    if scale.bin > 1 {
+        return Ok(render_binned(scene, view, region, scale.bin));
+    }
+    let px = scale.px;
     let (w, h) = (region.cols * px, region.rows * px);
     let mut pixels = vec![Color32::WHITE; w * h];
     let cols = scene.cols();
-    if view == View::Halftone {
-        rasters.prepare(scene, region);
+    let tiles = view == View::Halftone && px > 1;
+    if tiles {
+        rasters.prepare(scene, region, coverage)?;
     }
     let rasters = &*rasters;
     pixels.par_chunks_mut(w * px).enumerate().for_each(|(i, strip)| {
@@ -113,28 +182,44 @@ pub fn render(scene: &Scene, view: View, region: Region, rasters: &mut Rasters) 
             let c = region.col + j;
             let cell = r * cols + c;
             let x0 = j * px;
-            match view {
-                View::Halftone => {
-                    let (g, rot) = scene.tiles.cells[cell];
-                    let tile = &rasters.tiles[&g][rot as usize % 4];
-                    for y in 0..px {
-                        strip[y * w + x0..][..px].copy_from_slice(&tile[y * px..][..px]);
-                    }
+            if tiles {
+                let (g, rot) = scene.tiles.cells[cell];
+                let tile = &rasters.tiles[&g][rot as usize % 4];
+                for y in 0..px {
+                    strip[y * w + x0..][..px].copy_from_slice(&tile[y * px..][..px]);
                 }
-                View::Target | View::Placement | View::Error => {
-                    let fill = match view {
-                        View::Target => grey(scene.plan.target.density[cell]),
-                        View::Placement => size_colour(scene.size[cell]),
-                        _ => heat((scene.plan.target.density[cell] - scene.densities[cell]).abs()),
-                    };
-                    for y in 0..px {
-                        strip[y * w + x0..][..px].fill(fill);
-                    }
-                    if view == View::Placement && px >= 3 {
-                        outline(scene, r, c, px, &mut strip[x0..], w, fill);
-                    }
+                continue;
+            }
+            let fill = encode(cell_light(scene, view, cell));
+            for y in 0..px {
+                strip[y * w + x0..][..px].fill(fill);
+            }
+            if view == View::Placement && px >= 3 {
+                outline(scene, r, c, px, &mut strip[x0..], w, fill);
+            }
+        }
+    });
+    Ok(ColorImage::new([w, h], pixels))
+}
+
+/// One pixel per `bin x bin` cells of `region`: the mean light of the cells it covers.
+fn render_binned(scene: &Scene, view: View, region: Region, bin: usize) -> ColorImage {
+    let (w, h) = (region.cols.div_ceil(bin), region.rows.div_ceil(bin));
+    let cols = scene.cols();
+    let mut pixels = vec![Color32::WHITE; w * h];
+    pixels.par_chunks_mut(w).enumerate().for_each(|(y, line)| {
+        let rows = region.row + y * bin..(region.row + (y + 1) * bin).min(region.row + region.rows);
+        for (x, p) in line.iter_mut().enumerate() {
+            let cs = region.col + x * bin..(region.col + (x + 1) * bin).min(region.col + region.cols);
+            let mut sum = [0.0f32; 3];
+            for r in rows.clone() {
+                for c in cs.clone() {
+                    let l = cell_light(scene, view, r * cols + c);
+                    (0..3).for_each(|i| sum[i] += l[i]);
                 }
             }
+            let n = (rows.len() * cs.len()) as f32;
+            *p = encode(sum.map(|s| s / n));
         }
     });
     ColorImage::new([w, h], pixels)
@@ -160,5 +245,28 @@ fn outline(scene: &Scene, r: usize, c: usize, px: usize, at: &mut [Color32], str
                 at[y * stride + x] = edge;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_texture_is_never_finer_than_the_screen() {
+        for z in [0.01f32, 0.3, 0.5, 0.51, 0.99, 1.0, 1.5, 2.0, 7.9, 300.0] {
+            let s = Scale::for_zoom(z, 1024);
+            // Screen pixels per texture pixel.
+            let texel = if s.bin > 1 { s.bin as f32 * z } else { z / s.px as f32 };
+            assert!((1.0 - 1e-6..2.0).contains(&texel), "z = {z}: {s:?}, {texel} screen pixels per texel");
+        }
+    }
+
+    #[test]
+    fn grey_is_linear_light() {
+        assert_eq!(white(0.0), Color32::WHITE);
+        assert_eq!(white(1.0), Color32::BLACK);
+        // Half the area black reflects half the light: sRGB 188, not 128.
+        assert_eq!(white(0.5).r(), 188);
     }
 }
