@@ -19,6 +19,7 @@ pub use combined::{
 };
 pub use edge_cost::DensityCost;
 pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape, closest_shape_within};
+pub use variants::{MAX_TRAINING_STEPS, Training};
 pub use widths::{reference_density, width_for_density};
 
 use crate::Error;
@@ -47,6 +48,10 @@ pub struct TileSetParams {
     /// clearance and kerf, and keeps holes a joint slot and a band away from the edges.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fab: Option<FabProfile>,
+    /// How the variants (`variants` > 1) are trained; sets saved before it was recorded were
+    /// trained with the default.
+    #[serde(default)]
+    pub training: Training,
 }
 
 impl TileSetParams {
@@ -72,6 +77,7 @@ impl Default for TileSetParams {
             default_exponent: 6.0,
             variants: 1,
             fab: None,
+            training: Training::default(),
         }
     }
 }
@@ -143,7 +149,7 @@ fn check_params(p: &TileSetParams) -> Result<(), Invalid> {
     if !(1..=MAX_VARIANTS).contains(&p.variants) {
         return Err(format!("variants {} must be 1 to {MAX_VARIANTS}", p.variants).into());
     }
-    Ok(())
+    p.training.check()
 }
 
 impl TileSet {
@@ -183,6 +189,7 @@ impl TileSet {
         if !(1..=MAX_VARIANTS).contains(&params.variants) {
             return Err(Error::Param(format!("variants must be 1 to {MAX_VARIANTS}, not {}", params.variants)));
         }
+        params.training.check()?;
         let classes = BoundaryClasses::new(n);
         let mut elementary = res::build_res(&params, &classes, &edge_widths);
         if params.variants > 1 {

@@ -23,25 +23,56 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use super::DensityCost;
 use super::res::closest_shape_within;
 use super::{BoundaryClasses, ElementaryTile, TileSet, TileSetParams};
+use crate::Invalid;
 use crate::density::DensityMap;
 use crate::edgefield::{OptimizeOptions, optimize_edges, scanline_edges};
 use crate::tile::TileGeometry;
 
-/// The optimiser settings of the training tilings, fixed here so that tuning the tiler's defaults
-/// never changes a tile set that is meant to be reproducible.
-const TRAINING: OptimizeOptions = OptimizeOptions { max_sweeps: 30, min_gain: 1e-3 };
+/// How the variants are trained, part of the tile set's parameters ([`TileSetParams::training`])
+/// so that a set is rebuilt as it was whatever the tiler's own defaults become.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Training {
+    /// Sweeps of each training tiling's edge optimiser at most, and the fraction of the error a
+    /// sweep must gain to go on (as [`OptimizeOptions`]).
+    pub max_sweeps: usize,
+    pub min_gain: f64,
+    /// Lloyd rounds at most; they stop earlier once a round gains less than `round_gain`.
+    pub rounds: usize,
+    pub round_gain: f64,
+    /// The training map's seed.
+    pub seed: u64,
+}
 
-/// Lloyd rounds at most; they stop earlier once a round gains less than [`MIN_GAIN`].
-const ROUNDS: usize = 12;
-const MIN_GAIN: f64 = 1e-3;
+impl Default for Training {
+    fn default() -> Self {
+        Training { max_sweeps: 30, min_gain: 1e-3, rounds: 12, round_gain: 1e-3, seed: 0x7761_6e67 }
+    }
+}
+
+/// The most sweeps and rounds a training may ask for (bounded time).
+pub const MAX_TRAINING_STEPS: usize = 1000;
+
+impl Training {
+    /// Checks the ranges: steps 1 to [`MAX_TRAINING_STEPS`], gains in [0, 1).
+    pub fn check(&self) -> Result<(), Invalid> {
+        let steps = 1..=MAX_TRAINING_STEPS;
+        if !steps.contains(&self.max_sweeps) || !steps.contains(&self.rounds) {
+            return Err(format!("training sweeps and rounds must be 1 to {MAX_TRAINING_STEPS}").into());
+        }
+        if ![self.min_gain, self.round_gain].iter().all(|g| (0.0..1.0).contains(g)) {
+            return Err("training gains must be in [0, 1)".into());
+        }
+        Ok(())
+    }
+}
+
 /// How far the training noise is stretched past each end of the range before clamping.
 const SATURATED: f64 = 0.25;
-/// The training map's seed: the variants are part of the tile set, fixed for given parameters.
-const TRAINING_SEED: u64 = 0x7761_6e67;
 
 /// `params.variants` tiles per class, variant v of class c at `v * classes + c`: variant 0 is the
 /// class's RES tile (so every set holds the paper's), the others are chosen by Lloyd's algorithm.
@@ -88,15 +119,17 @@ pub fn build_variants(
             .collect();
         res.iter().cloned().chain(free).collect()
     };
-    let map = training_map(params.density_range);
+    let training = &params.training;
+    let optimiser = OptimizeOptions { max_sweeps: training.max_sweeps, min_gain: training.min_gain };
+    let map = training_map(params.density_range, training.seed);
     let set_of =
         |tiles: Vec<ElementaryTile>| TileSet::assemble(params.clone(), edge_widths.to_vec(), classes.clone(), tiles);
     let mut set = set_of(realise(&targets));
     let colors = params.colors;
     let mut edges = scanline_edges(&DensityCost::new(&set, &map), colors, map.cols, map.rows, None);
     let mut best: Option<(f64, Vec<ElementaryTile>)> = None;
-    for _ in 0..ROUNDS {
-        edges = optimize_edges(&DensityCost::new(&set, &map), colors, None, edges, &TRAINING);
+    for _ in 0..training.rounds {
+        edges = optimize_edges(&DensityCost::new(&set, &map), colors, None, edges, &optimiser);
         let mut covered: Vec<Vec<f64>> = vec![Vec::new(); n];
         let mut total = 0.0;
         for r in 0..map.rows {
@@ -112,7 +145,7 @@ pub fn build_variants(
         if total < previous {
             best = Some((total, set.elementary.clone()));
         }
-        if total > previous * (1.0 - MIN_GAIN) {
+        if total > previous * (1.0 - training.round_gain) {
             break;
         }
         for class in 0..n {
@@ -197,15 +230,16 @@ fn medians(t: &mut [f64], v: usize, (lo, hi): (f64, f64), fixed: f64) -> Vec<f64
 }
 
 /// The training map: every level of a grey ramp (96 x 24 cells) above multi-scale value noise
-/// (96 x 64 cells, three octaves) with saturated regions at both ends, over the tile set's range.
-fn training_map((lo, hi): (f64, f64)) -> DensityMap {
+/// (96 x 64 cells, three octaves, from `seed`) with saturated regions at both ends, over the tile
+/// set's range.
+fn training_map((lo, hi): (f64, f64), seed: u64) -> DensityMap {
     let cols = 96;
     let (ramp_rows, noise_rows) = (24, 64);
     let mut density = Vec::with_capacity(cols * (ramp_rows + noise_rows));
     for _ in 0..ramp_rows {
         density.extend((0..cols).map(|c| (lo + (hi - lo) * c as f64 / (cols - 1) as f64) as f32));
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(TRAINING_SEED);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let octaves: Vec<(usize, Vec<f64>)> =
         [4usize, 12, 32].iter().map(|&g| (g, (0..(g + 1) * (g + 1)).map(|_| rng.random::<f64>()).collect())).collect();
     let noise: Vec<f64> = (0..noise_rows * cols)
@@ -236,16 +270,30 @@ fn training_map((lo, hi): (f64, f64)) -> DensityMap {
 
 #[cfg(test)]
 mod tests {
-    use super::medians;
+    use super::{Training, medians};
+    use crate::tileset::{TileSet, TileSetParams};
+
+    /// The training recorded in the parameters is the one run: the same record rebuilds the same
+    /// set, another seed gives other variants, and out-of-range settings are refused.
+    #[test]
+    fn variants_follow_the_recorded_training() {
+        let params = |training| TileSetParams { variants: 2, training, ..TileSetParams::default() };
+        let quick = Training { rounds: 2, ..Training::default() };
+        let a = TileSet::build(params(quick.clone())).unwrap();
+        assert_eq!(a.elementary, TileSet::build(params(quick.clone())).unwrap().elementary);
+        let other = TileSet::build(params(Training { seed: 1, ..quick })).unwrap();
+        assert_ne!(a.elementary, other.elementary);
+        for bad in [Training { rounds: 0, ..Training::default() }, Training { min_gain: 1.0, ..Training::default() }] {
+            assert!(TileSet::build(params(bad)).is_err());
+        }
+    }
 
     /// Brute force over every choice of V free centres among the targets and the range ends.
     #[test]
     fn medians_match_brute_force() {
-        let mut state = 12345u64;
-        let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 33) as f64 / (1u64 << 31) as f64
-        };
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12345);
+        let mut next = || rng.random::<f64>();
         for case in 0..200 {
             let m = 1 + case % 9;
             let v = 1 + case % 3;
