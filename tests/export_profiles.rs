@@ -17,7 +17,6 @@ use wangfab::density::{DensityMap, Mapping, RangeMode};
 use wangfab::export::fab::{ExportOptions, FabProfile, export, piece_outlines};
 use wangfab::matching::CpuScorer;
 use wangfab::plan::{Plan, validate};
-use wangfab::tileset::generate::Generator;
 use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::{MultiScaleOptions, tile_at};
 
@@ -51,8 +50,7 @@ fn random_map(set: &TileSet, cols: usize, rows: usize, seed: u64) -> DensityMap 
 
 fn plan_for(profile: &FabProfile, seed: u64) -> Plan {
     let params = TileSetParams { fab: Some(profile.clone()), ..TileSetParams::default() };
-    let mut set = TileSet::build(params).unwrap();
-    set.add_rcs(&[4, 2], Generator::Exact, 0);
+    let set = common::rcs_set(params, &[4, 2]);
     let map = random_map(&set, 14, 10, seed);
     let opts = MultiScaleOptions::default();
     let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };

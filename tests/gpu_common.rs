@@ -8,6 +8,8 @@ use std::process::ExitCode;
 use std::sync::{Arc, OnceLock};
 
 use libtest_mimic::{Arguments, Trial};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use wangfab::gpu::GpuContext;
 
 /// A GPU test: its name and its body, run on the tests' device.
@@ -56,16 +58,16 @@ pub fn run(tests: Vec<GpuTest>) -> ExitCode {
     libtest_mimic::run(&args, trials).exit_code()
 }
 
-/// A deterministic generator (SplitMix64) for large inputs, where proptest would be slow.
-pub struct Mix(pub u64);
+/// A seeded generator for large inputs, where proptest would be slow.
+pub struct Mix(ChaCha8Rng);
 
 impl Mix {
+    pub fn new(seed: u64) -> Mix {
+        Mix(ChaCha8Rng::seed_from_u64(seed))
+    }
+
     pub fn draw(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
 
     /// A quantised density; one in four draws is one of three levels, so that errors tie.

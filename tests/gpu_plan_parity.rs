@@ -12,7 +12,6 @@ use std::sync::Arc;
 
 use wangfab::gpu::{GpuContext, GpuScorer};
 use wangfab::matching::{Candidates, CpuScorer, QuantisedMap, Ranking, ScoreParams, Scorer};
-use wangfab::tileset::generate::Generator;
 use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::rd::{Aim, tile_rd};
 use wangfab::tiling::{MultiScaleOptions, tile_at};
@@ -38,9 +37,7 @@ fn main() -> ExitCode {
 }
 
 fn tile_set() -> TileSet {
-    let mut set = TileSet::build(TileSetParams::default()).unwrap();
-    set.add_rcs(&[4, 2], Generator::Exact, 0);
-    set
+    common::rcs_set(TileSetParams::default(), &[4, 2])
 }
 
 fn plans_are_identical_on_both_devices(gpu: &Arc<GpuContext>) {

@@ -22,12 +22,12 @@ fn main() -> ExitCode {
 }
 
 fn map(cols: usize, rows: usize, seed: u64) -> QuantisedMap {
-    let mut mix = Mix(seed);
+    let mut mix = Mix::new(seed);
     QuantisedMap { cols, rows, q: (0..cols * rows).map(|_| mix.density()).collect() }
 }
 
 fn candidates(k: usize, n: usize, seed: u64) -> Candidates {
-    let mut mix = Mix(seed ^ 0x5555);
+    let mut mix = Mix::new(seed ^ 0x5555);
     Candidates { k, density: (0..n * k * k).map(|_| mix.density()).collect() }
 }
 

@@ -15,11 +15,7 @@ use wangfab::tileset::generate::{Generator, Request, generate, is_consistent};
 use wangfab::tileset::{Origin, TileSet, TileSetParams, representative_patches};
 use wangfab::tiling::{MultiScaleOptions, PsiTarget, Strategy as Pipeline, search_psi, tile_at};
 
-static SET: LazyLock<TileSet> = LazyLock::new(|| {
-    let mut set = TileSet::build(TileSetParams::default()).unwrap();
-    set.add_rcs(&[4, 2], Generator::Exact, 0);
-    set
-});
+static SET: LazyLock<TileSet> = LazyLock::new(|| common::rcs_set(TileSetParams::default(), &[4, 2]));
 
 fn tile(map: &DensityMap, opts: &MultiScaleOptions) -> Plan {
     tile_at(&SET, map, linear(&SET), opts, &CpuScorer, opts.psi).plan

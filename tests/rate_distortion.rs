@@ -5,21 +5,18 @@ mod common;
 
 use std::collections::HashMap;
 
-use common::{IMAGES, default_set, image_map, linear};
+use common::{IMAGES, image_map, linear};
 use proptest::prelude::*;
 use wangfab::Error;
 use wangfab::density::DensityMap;
 use wangfab::matching::CpuScorer;
 use wangfab::plan::{Plan, validate};
 use wangfab::tileset::TileSet;
-use wangfab::tileset::generate::Generator;
 use wangfab::tiling::MultiScaleOptions;
 use wangfab::tiling::rd::{Aim, least_pieces, tile_rd};
 
 fn set() -> TileSet {
-    let mut s = default_set();
-    s.add_rcs(&[4, 2, 1], Generator::Exact, 0);
-    s
+    common::rcs_set(Default::default(), &[4, 2, 1])
 }
 
 /// A `k x k` row-major square turned `r` clockwise quarter turns: new[i][j] = old[k-1-j][i].

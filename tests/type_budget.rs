@@ -7,6 +7,8 @@ use std::sync::LazyLock;
 
 use common::{IMAGES, image_map, linear};
 use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use wangfab::density::DensityMap;
 use wangfab::matching::CpuScorer;
 use wangfab::plan::{Plan, cell_densities, validate};
@@ -15,9 +17,7 @@ use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::{MultiScaleOptions, Objective, allocate, tile_at};
 
 fn set_with(variants: usize) -> TileSet {
-    let mut set = TileSet::build(TileSetParams { variants, ..TileSetParams::default() }).unwrap();
-    set.add_rcs(&[4, 2], Generator::Exact, 0);
-    set
+    common::rcs_set(TileSetParams { variants, ..TileSetParams::default() }, &[4, 2])
 }
 
 static SETS: LazyLock<[TileSet; 2]> = LazyLock::new(|| [set_with(1), set_with(2)]);
@@ -66,14 +66,11 @@ proptest! {
         psi in 0.0f64..0.3,
     ) {
         let set = &SETS[variants];
-        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let density: Vec<f32> = (0..w * h)
             .map(|i| {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
                 let smooth = 0.5 + 0.35 * ((i % w) as f32 * 0.4).sin();
-                0.1 + 0.8 * (0.7 * smooth + 0.3 * (state % 1000) as f32 / 1000.0)
+                0.1 + 0.8 * (0.7 * smooth + 0.3 * rng.random::<f32>())
             })
             .collect();
         let map = DensityMap { cols: w, rows: h, density };

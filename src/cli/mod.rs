@@ -4,6 +4,7 @@ mod brick;
 mod choices;
 mod device;
 mod export;
+mod grid;
 mod memory;
 mod multiscale;
 mod outputs;

@@ -6,16 +6,16 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use super::choices::{DeviceArg, RangeArg, ValuesArg};
+use super::choices::{DeviceArg, RangeArg};
 use super::export::{ExportOpts, print_report, stage_export};
-use super::memory::MemoryOpts;
+use super::grid::GridArgs;
 use super::multiscale::{Engine, MultiScaleArgs};
 use super::outputs::{check_px, pixels_per_cell, print_summary, write_outputs};
 use super::stages::stage;
 use super::tileset::TileSetOpts;
-use wangfab::density::{Field, InputValues, LoadOptions, MAX_CELLS, Mapping, density_map, load_field};
+use wangfab::density::{Mapping, density_map};
 use wangfab::export::{Staged, check_writable};
-use wangfab::limits::{check_grid, number};
+use wangfab::limits::number;
 use wangfab::plan::validate;
 use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::rd::{Aim, LAMBDA_MAX, tile_rd};
@@ -26,13 +26,8 @@ const SAMPLE: &[u8] = include_bytes!("../../examples/sample.png");
 
 #[derive(clap::Args)]
 pub struct TileArgs {
-    /// Image (PNG, JPEG, TIFF) or density field (16-bit PNG, .npy).
-    pub image: PathBuf,
-    /// Columns of elementary cells (rows follow the aspect ratio unless --rows is given).
-    #[arg(long, default_value_t = 100)]
-    pub cols: usize,
-    #[arg(long)]
-    pub rows: Option<usize>,
+    #[command(flatten)]
+    pub grid: GridArgs,
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Halftone pixels per cell [default: 32, fewer for walls over 16384 pixels a side].
@@ -41,9 +36,6 @@ pub struct TileArgs {
     /// How densities are fitted into the tile set's range.
     #[arg(long, value_enum, default_value_t = RangeArg::Linear)]
     pub range: RangeArg,
-    /// What the input's values are.
-    #[arg(long, value_enum, default_value_t = ValuesArg::Auto)]
-    pub values: ValuesArg,
     /// Matching threshold psi of the psi pipeline: the largest Eq. 1 error a 2x2 or 4x4 tile may
     /// have [default: 0.08]; selects the psi pipeline unless --strategy is given.
     #[arg(long, allow_negative_numbers = true)]
@@ -72,8 +64,6 @@ pub struct TileArgs {
     pub export: bool,
     #[command(flatten)]
     pub fab: ExportOpts,
-    #[command(flatten)]
-    pub memory: MemoryOpts,
 }
 
 /// The rate-distortion tiler's default price of a piece.
@@ -110,31 +100,6 @@ pub fn missed_by_psi(
     }
 }
 
-/// Loads the input and sizes the grid: `--cols`, and `--rows` or the input's aspect ratio, within
-/// the cells this build tiles. Shared by `tile` and `sweep`.
-pub fn load_grid(
-    image: &Path,
-    values: InputValues,
-    cols: usize,
-    rows: Option<usize>,
-    max_memory: u64,
-) -> anyhow::Result<(Field, usize)> {
-    if cols == 0 || rows == Some(0) {
-        anyhow::bail!("--cols and --rows must be at least 1");
-    }
-    let check = |rows: usize| -> anyhow::Result<()> {
-        if cols.saturating_mul(rows) > MAX_CELLS {
-            anyhow::bail!("{cols} x {rows} cells is more than the {MAX_CELLS} this build tiles");
-        }
-        Ok(check_grid(cols, rows, max_memory)?)
-    };
-    check(rows.unwrap_or(1))?;
-    let field = load_field(image, LoadOptions { values, max_memory })?;
-    let rows = rows.unwrap_or_else(|| field.rows_for(cols));
-    check(rows)?;
-    Ok((field, rows))
-}
-
 /// Where the tiles come from: a tile set, or the type allocation search (`--max-types` with
 /// `--target-pieces`, no `--variants` or `--tileset`), which builds its own.
 enum Source {
@@ -158,14 +123,12 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         args.tileset.fab.export_options(None, &args.fab)?;
     }
     let mut times = Vec::new();
-    let (field, rows) = stage(&mut times, "load", || {
-        load_grid(&args.image, args.values.into(), args.cols, args.rows, args.memory.max_memory)
-    })?;
+    let (field, rows) = stage(&mut times, "load", || args.grid.load())?;
     let engine = args.multiscale.engine(args.psi);
     if engine != Engine::Rd && args.lambda.is_some() {
         anyhow::bail!("--lambda prices pieces for --strategy rd, not {engine:?}");
     }
-    let opts = args.multiscale.options(&args.tileset, args.psi.unwrap_or(DEFAULT_PSI), args.cols, rows)?;
+    let opts = args.multiscale.options(&args.tileset, args.psi.unwrap_or(DEFAULT_PSI), args.grid.cols, rows)?;
     let target = match (args.target_pieces, args.target_error) {
         (Some(n), _) => Some(PsiTarget::Pieces(n)),
         (None, Some(e)) if e.is_finite() && e >= 0.0 => Some(PsiTarget::Error(e)),
@@ -193,7 +156,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
         Source::Set(set) => set.params.density_range,
     };
     let mapping = Mapping { mode: args.range.into(), range };
-    let map = density_map(&field, args.cols, rows, mapping);
+    let map = density_map(&field, args.grid.cols, rows, mapping);
     // Fail on an unusable output folder before any work (nothing is created until the end).
     check_writable(&args.out)?;
     let (scorer, device_line) = super::device::scorer(args.device)?;
@@ -288,7 +251,7 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     if engine != Engine::Rd {
         println!(
             "wangfab: {} -> {:?} tiling, sizes {:?}, psi {:.4}",
-            args.image.display(),
+            args.grid.image.display(),
             engine,
             opts.sizes,
             tiled.psi
@@ -318,9 +281,7 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
     let path = dir.join("sample.png");
     std::fs::write(&path, SAMPLE).with_context(|| format!("{}: cannot write", path.display()))?;
     let args = TileArgs {
-        image: path,
-        cols: 100,
-        rows: None,
+        grid: GridArgs::of(path),
         psi: None,
         lambda: None,
         target_pieces: None,
@@ -330,11 +291,9 @@ pub fn run_sample() -> anyhow::Result<ExitCode> {
         out: Path::new("out").to_path_buf(),
         px: None,
         range: RangeArg::Linear,
-        values: ValuesArg::Auto,
         tileset: TileSetOpts::default(),
         export: false,
         fab: ExportOpts::default(),
-        memory: MemoryOpts::default(),
     };
     let result = run(args);
     let _ = std::fs::remove_dir_all(&dir);

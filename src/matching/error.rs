@@ -115,11 +115,9 @@ mod tests {
 
     #[test]
     fn integer_error_equals_the_equations() {
-        let mut seed = 12345u64;
-        let mut next = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 33) as f64 / (1u64 << 31) as f64
-        };
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12345);
+        let mut next = || rng.random::<f64>();
         for k in [2, 3, 4, 8] {
             for w in [UNIFORM, GRADIENT] {
                 let d: Vec<u16> = (0..k * k).map(|_| quantise(next() as f32)).collect();

@@ -2,8 +2,8 @@
 //! how many elementary variants, 2x2, 4x4 and dynamic types to create.
 //!
 //! The candidates are the variants per class V = 1..=3 (24 V elementary types with 3 colours)
-//! crossed with type caps C: T itself and every multiple of [`CAP_STEP`] below it, with C at
-//! least the elementary count. Each is tiled by the psi search for P pieces under cap C (the
+//! crossed with type caps C: T itself and every multiple of the class count (24 with 3 colours)
+//! below it, with C at least the elementary count. Each is tiled by the psi search for P pieces under cap C (the
 //! combined types covering the fewest cells dropped first, [`super::budget`]); the one with the
 //! least error of the objective wins (then fewer pieces, fewer types, fewer variants). The
 //! candidates of a budget on the ladder of caps include those of every smaller one, so along it
@@ -18,8 +18,6 @@ use crate::tileset::{TileSet, TileSetParams, class_count, generate::Generator};
 
 /// The variants per class tried.
 pub const MAX_ALLOCATED_VARIANTS: usize = 3;
-/// Caps below the budget are multiples of this.
-pub const CAP_STEP: usize = 24;
 
 /// The winning allocation and its tiling.
 pub struct Allocated {
@@ -48,12 +46,10 @@ pub fn allocate(
     for variants in 1..=MAX_ALLOCATED_VARIANTS {
         let mut set = TileSet::build(TileSetParams { variants, ..params.clone() })?;
         let elementary = set.elementary.len();
-        let caps: Vec<usize> = (1..)
-            .map(|i| i * CAP_STEP)
-            .take_while(|&c| c < budget)
-            .chain([budget])
-            .filter(|&c| c >= elementary)
-            .collect();
+        // Caps below the budget step by one variant of every class.
+        let step = class_count(params.colors);
+        let caps: Vec<usize> =
+            (1..).map(|i| i * step).take_while(|&c| c < budget).chain([budget]).filter(|&c| c >= elementary).collect();
         if caps.is_empty() {
             continue;
         }

@@ -19,7 +19,7 @@ mod single_scale;
 
 pub use crate::edgefield::{CellCost, Constraints, EdgeGrid, FREE, OptimizeOptions, optimize_edges, scanline_edges};
 pub use crate::tileset::DensityCost;
-pub use allocate::{Allocated, CAP_STEP, MAX_ALLOCATED_VARIANTS, allocate};
+pub use allocate::{Allocated, MAX_ALLOCATED_VARIANTS, allocate};
 pub use assemble::{combined_type, elementary_placements, elementary_type, finish_plan, nearest_variants};
 pub use dynamic::kmeans;
 pub use hierarchical::{LevelReport, MultiScaleOptions, Order, Strategy, tile_multiscale};

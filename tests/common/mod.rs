@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use wangfab::density::{DensityMap, Field, LoadOptions, Mapping, RangeMode, density_map, load_field};
+use wangfab::tileset::generate::Generator;
 use wangfab::tileset::{TileSet, TileSetParams};
 
 pub fn data(name: &str) -> PathBuf {
@@ -15,6 +16,14 @@ pub const IMAGES: [&str; 5] = ["brick.png", "coins.png", "horse.png", "moon.png"
 
 pub fn default_set() -> TileSet {
     TileSet::build(TileSetParams::default()).expect("default tile set builds")
+}
+
+/// The tile set of `params` with the representative combined sets (RCS) of `sizes`, exact
+/// generator, seed 0: the fixture of the multi-scale tests.
+pub fn rcs_set(params: TileSetParams, sizes: &[usize]) -> TileSet {
+    let mut set = TileSet::build(params).expect("the tile set builds");
+    set.add_rcs(sizes, Generator::Exact, 0);
+    set
 }
 
 pub fn linear(set: &TileSet) -> Mapping {

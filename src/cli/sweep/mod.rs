@@ -6,9 +6,9 @@ mod pareto;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::choices::{DeviceArg, ValuesArg};
+use super::choices::DeviceArg;
+use super::grid::GridArgs;
 use super::multiscale::MultiScaleArgs;
-use super::tile::load_grid;
 use super::tileset::TileSetOpts;
 use wangfab::density::{Mapping, RangeMode, density_map};
 use wangfab::export::{Staged, SweepPoint, write_sweep_plot};
@@ -16,11 +16,8 @@ use wangfab::tiling::tile_at;
 
 #[derive(clap::Args)]
 pub struct SweepArgs {
-    pub image: PathBuf,
-    #[arg(long, default_value_t = 100)]
-    pub cols: usize,
-    #[arg(long)]
-    pub rows: Option<usize>,
+    #[command(flatten)]
+    pub grid: GridArgs,
     /// psi range FROM:TO:STEPS (inclusive, STEPS >= 2).
     #[arg(long, default_value = "0.02:0.3:15")]
     pub psi: String,
@@ -33,8 +30,6 @@ pub struct SweepArgs {
     pub pieces: Option<String>,
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    #[arg(long, value_enum, default_value_t = ValuesArg::Auto)]
-    pub values: ValuesArg,
     /// Where the matching kernel runs.
     #[arg(long, value_enum, default_value_t = DeviceArg::Auto)]
     pub device: DeviceArg,
@@ -42,30 +37,33 @@ pub struct SweepArgs {
     pub multiscale: MultiScaleArgs,
     #[command(flatten)]
     pub tileset: TileSetOpts,
-    #[command(flatten)]
-    pub memory: crate::cli::memory::MemoryOpts,
 }
 
-fn parse_range(s: &str) -> anyhow::Result<Vec<f64>> {
-    let bad = || anyhow::anyhow!("--psi {s:?} must be FROM:TO:STEPS with 0 <= FROM <= TO <= 1 and STEPS >= 2");
+/// The fields of a FROM:TO:STEPS range given to `flag`, or one line naming the flag and `rule`.
+fn parse_steps<T: std::str::FromStr>(flag: &str, s: &str, rule: &str) -> anyhow::Result<(T, T, usize)> {
+    let bad = || anyhow::anyhow!("{flag} {s:?} must be FROM:TO:STEPS with {rule}");
     let parts: Vec<&str> = s.split(':').collect();
     let [a, b, n] = parts[..] else { return Err(bad()) };
-    let (a, b): (f64, f64) = (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
-    let n: usize = n.parse().map_err(|_| bad())?;
+    let field = |x: &str| x.parse::<T>().map_err(|_| bad());
+    Ok((field(a)?, field(b)?, n.parse().map_err(|_| bad())?))
+}
+
+/// `--psi FROM:TO:STEPS`: STEPS values evenly spaced from FROM to TO.
+fn parse_range(s: &str) -> anyhow::Result<Vec<f64>> {
+    const RULE: &str = "0 <= FROM <= TO <= 1 and STEPS in 2..=1000";
+    let (a, b, n): (f64, f64, usize) = parse_steps("--psi", s, RULE)?;
     if !(a.is_finite() && b.is_finite() && 0.0 <= a && a <= b && b <= 1.0 && (2..=1000).contains(&n)) {
-        return Err(bad());
+        anyhow::bail!("--psi {s:?} must be FROM:TO:STEPS with {RULE}");
     }
     Ok((0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect())
 }
 
+/// `--pieces FROM:TO:STEPS`: STEPS budgets evenly spaced from FROM to TO.
 fn parse_pieces(s: &str) -> anyhow::Result<Vec<usize>> {
-    let bad = || anyhow::anyhow!("--pieces {s:?} must be FROM:TO:STEPS with 1 <= FROM <= TO and STEPS >= 2");
-    let parts: Vec<&str> = s.split(':').collect();
-    let [a, b, n] = parts[..] else { return Err(bad()) };
-    let parse = |x: &str| x.parse::<usize>().map_err(|_| bad());
-    let (a, b, n) = (parse(a)?, parse(b)?, parse(n)?);
+    const RULE: &str = "1 <= FROM <= TO and STEPS in 2..=100";
+    let (a, b, n): (usize, usize, usize) = parse_steps("--pieces", s, RULE)?;
     if !(1 <= a && a <= b && (2..=100).contains(&n)) {
-        return Err(bad());
+        anyhow::bail!("--pieces {s:?} must be FROM:TO:STEPS with {RULE}");
     }
     Ok((0..n).map(|i| a + (b - a) * i / (n - 1)).collect())
 }
@@ -75,11 +73,11 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         return pareto::run(&args, args.types.as_deref(), &parse_pieces(pieces)?);
     }
     let psis = parse_range(&args.psi)?;
-    let (field, rows) = load_grid(&args.image, args.values.into(), args.cols, args.rows, args.memory.max_memory)?;
-    let opts = args.multiscale.options(&args.tileset, psis[0], args.cols, rows)?;
+    let (field, rows) = args.grid.load()?;
+    let opts = args.multiscale.options(&args.tileset, psis[0], args.grid.cols, rows)?;
     let set = args.tileset.load_or_build()?;
     let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };
-    let map = density_map(&field, args.cols, rows, mapping);
+    let map = density_map(&field, args.grid.cols, rows, mapping);
     wangfab::export::check_writable(&args.out)?;
     let (scorer, device_line) = crate::cli::device::scorer(args.device)?;
     println!("wangfab: {device_line}");

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use super::SweepArgs;
 use crate::cli::multiscale::Engine;
-use crate::cli::tile::{load_grid, missed_by_psi, variants_for};
+use crate::cli::tile::{missed_by_psi, variants_for};
 use wangfab::density::{Mapping, RangeMode, density_map};
 use wangfab::export::{ParetoCurve, Staged, write_pareto_plot};
 use wangfab::plan::Plan;
@@ -31,12 +31,12 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
     if types.is_some_and(|t| t.is_empty() || t.contains(&0)) {
         anyhow::bail!("--types {:?} must list budgets of at least 1 type", types.unwrap_or_default());
     }
-    let (field, rows) = load_grid(&args.image, args.values.into(), args.cols, args.rows, args.memory.max_memory)?;
+    let (field, rows) = args.grid.load()?;
     let engine = args.multiscale.engine(None);
-    let opts = args.multiscale.options(&args.tileset, 0.0, args.cols, rows)?;
-    let p_min = least_pieces(args.cols, rows, &opts.sizes, opts.keep_fine.as_deref());
+    let opts = args.multiscale.options(&args.tileset, 0.0, args.grid.cols, rows)?;
+    let p_min = least_pieces(args.grid.cols, rows, &opts.sizes, opts.keep_fine.as_deref());
     if engine == Engine::Rd && pieces[0] < p_min {
-        anyhow::bail!("--pieces from {}: the fewest pieces of {} x {rows} cells is {p_min}", pieces[0], args.cols);
+        anyhow::bail!("--pieces from {}: the fewest pieces of {} x {rows} cells is {p_min}", pieces[0], args.grid.cols);
     }
     wangfab::export::check_writable(&args.out)?;
     let (scorer, device_line) = crate::cli::device::scorer(args.device)?;
@@ -72,7 +72,7 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
         };
         let params = args.tileset.params()?;
         let mapping = Mapping { mode: RangeMode::Linear, range: params.density_range };
-        let map = density_map(&field, args.cols, rows, mapping);
+        let map = density_map(&field, args.grid.cols, rows, mapping);
         let mut row: Vec<Point> = Vec::new();
         for &p in &pieces {
             let own = match (engine, &set) {
