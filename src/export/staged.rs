@@ -75,16 +75,23 @@ fn split_existing(dest: &Path) -> Result<(PathBuf, PathBuf), Error> {
     if dest.is_dir() {
         return Err(output_error(&dest, "is a folder"));
     }
-    let mut base = dest.parent().ok_or_else(|| output_error(&dest, "not a file name"))?;
-    while !base.exists() {
-        base = base.parent().ok_or_else(|| output_error(&dest, "no folder of it exists"))?;
-    }
-    if !base.is_dir() {
-        return Err(output_error(&dest, format!("{} is not a folder", base.display())));
-    }
+    let base = nearest_folder(&dest, dest.parent().ok_or_else(|| output_error(&dest, "not a file name"))?)?;
     let rest = dest.strip_prefix(base).expect("an ancestor").to_path_buf();
     let base = fs::canonicalize(base).map_err(|e| output_error(base, e))?;
     Ok((base, rest))
+}
+
+/// The nearest ancestor of `path` (itself included) that exists, which must be a folder; errors
+/// name `dest`.
+fn nearest_folder<'a>(dest: &Path, path: &'a Path) -> Result<&'a Path, Error> {
+    let mut base = path;
+    while !base.exists() {
+        base = base.parent().ok_or_else(|| output_error(dest, "no folder of it exists"))?;
+    }
+    if !base.is_dir() {
+        return Err(output_error(dest, format!("{} is not a folder", base.display())));
+    }
+    Ok(base)
 }
 
 /// One step of a commit, undone in reverse order when a later one fails.
@@ -236,10 +243,11 @@ impl Drop for Staged {
 /// Checks that files can be written below `folder` (created if missing) without creating or
 /// changing anything that stays: the nearest folder of it that exists takes a temporary folder.
 pub fn check_writable(folder: &Path) -> Result<(), Error> {
-    let (base, _) = split_existing(&folder.join("probe"))?;
+    let folder = normalise(folder)?;
+    let base = nearest_folder(&folder, &folder)?;
     let n = NEXT.fetch_add(1, Ordering::Relaxed);
     let probe = base.join(format!(".wangfab-{}-{n}.tmp", std::process::id()));
-    fs::create_dir(&probe).map_err(|e| output_error(folder, e))?;
+    fs::create_dir(&probe).map_err(|e| output_error(&folder, e))?;
     let _ = fs::remove_dir(&probe);
     Ok(())
 }
@@ -265,6 +273,18 @@ mod tests {
         }
         all.sort();
         all
+    }
+
+    #[test]
+    fn any_folder_that_can_take_files_is_writable_and_nothing_stays() {
+        let root = tempfile::tempdir().unwrap();
+        // Whatever the folder holds (once, a folder named like the probe made it look unwritable).
+        fs::create_dir(root.path().join("probe")).unwrap();
+        check_writable(root.path()).unwrap();
+        check_writable(&root.path().join("new/deeper")).unwrap();
+        fs::write(root.path().join("file"), "f").unwrap();
+        assert!(check_writable(&root.path().join("file/below")).is_err());
+        assert_eq!(listing(root.path()), ["file=f", "probe/"]);
     }
 
     #[test]
