@@ -41,6 +41,16 @@ fn main() -> ExitCode {
             the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does,
         ),
         ("every_view_shows_the_true_tone_at_every_zoom", every_view_shows_the_true_tone_at_every_zoom),
+        ("the_view_fits_until_the_user_zooms_and_keys_zoom", the_view_fits_until_the_user_zooms_and_keys_zoom),
+        ("dragging_the_split_divider_moves_it_not_the_view", dragging_the_split_divider_moves_it_not_the_view),
+        (
+            "a_fast_stroke_paints_every_cell_it_crosses_and_undo_redo_restore_the_board",
+            a_fast_stroke_paints_every_cell_it_crosses_and_undo_redo_restore_the_board,
+        ),
+        (
+            "a_click_paints_a_bad_brush_does_not_and_a_new_board_asks_first",
+            a_click_paints_a_bad_brush_does_not_and_a_new_board_asks_first,
+        ),
     ])
 }
 
@@ -321,7 +331,7 @@ fn every_view_shows_the_true_tone_at_every_zoom(_: &Arc<GpuContext>) {
             h.run();
             check(&mut h, view);
         }
-        h.state_mut().canvas.fitted = None;
+        h.state_mut().canvas.refit();
         h.run();
     }
     h.get_by_label("Side by side").click();
@@ -330,4 +340,171 @@ fn every_view_shows_the_true_tone_at_every_zoom(_: &Arc<GpuContext>) {
     h.state_mut().canvas.camera.zoom = 0.45;
     h.run();
     check(&mut h, "side by side");
+}
+
+/// The default 16 x 10 brick board in brick mode, with the hole tool, and the screen centre of a
+/// cell.
+fn brick_board_with_holes_tool() -> (Harness<'static, Viewer>, impl Fn(usize, usize) -> egui::Pos2) {
+    let window = window();
+    let mut v = Viewer::new(on(&window));
+    v.mode = Mode::Brick;
+    let mut h = harness(window, v);
+    h.get_by_label("hole").click();
+    h.run();
+    let board = h.state().brick.board_rect.expect("the board is drawn");
+    let unit = board.width() / h.state().brick.cols as f32;
+    let at = move |c: usize, r: usize| board.min + egui::vec2((c as f32 + 0.5) * unit, (r as f32 + 0.5) * unit);
+    (h, at)
+}
+
+fn button(h: &Harness<'static, Viewer>, pos: egui::Pos2, pressed: bool) {
+    h.event(egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    });
+}
+
+/// The cells that are holes.
+fn holes(h: &Harness<'static, Viewer>) -> Vec<(usize, usize)> {
+    let b = &h.state().brick;
+    (0..b.rows).flat_map(|r| (0..b.cols).map(move |c| (c, r))).filter(|&(c, r)| b.cells[r * b.cols + c] == Cell::Off).collect()
+}
+
+/// A press, one pointer sample 11 cells away and a release: the holes form an 8-connected path
+/// from the first cell to the last, one per column at least; Ctrl+Z brings the board back, and
+/// Ctrl+Shift+Z the stroke.
+fn a_fast_stroke_paints_every_cell_it_crosses_and_undo_redo_restore_the_board(_: &Arc<GpuContext>) {
+    let (mut h, at) = brick_board_with_holes_tool();
+    let before = h.state().brick.cells.clone();
+    h.hover_at(at(1, 2));
+    h.run();
+    button(&h, at(1, 2), true);
+    h.run();
+    h.event(egui::Event::PointerMoved(at(12, 6)));
+    h.run();
+    button(&h, at(12, 6), false);
+    h.run();
+    let painted = holes(&h);
+    assert!(painted.contains(&(1, 2)) && painted.contains(&(12, 6)), "{painted:?}");
+    for c in 1..=12 {
+        assert!(painted.iter().any(|p| p.0 == c), "column {c} crossed but not painted: {painted:?}");
+    }
+    // Connected: a flood over 8-neighbours from the first cell reaches every hole.
+    let mut seen = vec![(1usize, 2usize)];
+    let mut i = 0;
+    while i < seen.len() {
+        let (c, r) = seen[i];
+        for &p in &painted {
+            if p.0.abs_diff(c) <= 1 && p.1.abs_diff(r) <= 1 && !seen.contains(&p) {
+                seen.push(p);
+            }
+        }
+        i += 1;
+    }
+    assert_eq!(seen.len(), painted.len(), "the stroke is one connected path: {painted:?}");
+    let after = h.state().brick.cells.clone();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert!(h.state().brick.cells == before, "undo restores the board");
+    h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
+    h.run();
+    assert!(h.state().brick.cells == after, "redo paints the stroke again");
+}
+
+/// A press and release within one frame paints its cell; the tile brush with e = w and n = s
+/// paints nothing; "New board" with edits asks, and keeps them on "Keep".
+fn a_click_paints_a_bad_brush_does_not_and_a_new_board_asks_first(_: &Arc<GpuContext>) {
+    let (mut h, at) = brick_board_with_holes_tool();
+    h.hover_at(at(4, 4));
+    button(&h, at(4, 4), true);
+    button(&h, at(4, 4), false);
+    h.run();
+    assert_eq!(holes(&h), [(4, 4)], "a click paints one cell");
+    h.get_by_label("tile").click();
+    h.run();
+    h.state_mut().brick.brush = [0, 0, 0, 0];
+    h.run();
+    let before = h.state().brick.cells.clone();
+    h.hover_at(at(7, 7));
+    button(&h, at(7, 7), true);
+    button(&h, at(7, 7), false);
+    h.run();
+    assert!(h.state().brick.cells == before, "a brush that is no brick tile does not paint");
+    assert!(h.query_by_label_contains("does not paint").is_some(), "the panel says why");
+    h.get_by_label("New board").click();
+    h.run();
+    assert!(h.query_by_label("discard the edits?").is_some(), "asks before discarding");
+    h.get_by_label("Keep").click();
+    h.run();
+    assert_eq!(holes(&h), [(4, 4)], "the edits are kept");
+}
+
+/// Whether the grid fits the canvas at the largest zoom level: inside it, and one level more
+/// would not be.
+fn fitted(h: &Harness<'static, Viewer>) -> bool {
+    let v = h.state();
+    let scene = v.scene.as_ref().expect("a tiling");
+    let rect = v.canvas_rect.expect("the canvas was drawn");
+    let grid = v.canvas.grid_rect(rect, scene.cols(), scene.rows());
+    let inside = rect.expand(0.5).contains_rect(grid);
+    let next = v.canvas.camera.zoom.round() + 1.0;
+    let bigger = scene.cols() as f32 * next > rect.width() || scene.rows() as f32 * next > rect.height();
+    inside && bigger
+}
+
+/// Opening fits the wall; so do a column change and a resize while the user has not zoomed; +
+/// zooms a level and then a resize leaves the view alone; F fits again; the zoom is shown.
+fn the_view_fits_until_the_user_zooms_and_keys_zoom(_: &Arc<GpuContext>) {
+    let mut h = sample(24);
+    assert!(fitted(&h), "fit on open");
+    assert!(h.query_by_label_contains("px per cell").is_some(), "the zoom readout");
+    h.set_size(egui::vec2(900.0, 640.0));
+    h.run();
+    h.run();
+    assert!(fitted(&h), "fit on a resize");
+    h.state_mut().params.cols = 40;
+    h.state_mut().submit();
+    settle(&mut h);
+    assert!(fitted(&h), "fit on a column change");
+    let zoom = h.state().canvas.camera.zoom;
+    h.hover_at(canvas_centre(&h));
+    h.key_press(egui::Key::Plus);
+    h.run();
+    assert!(h.state().canvas.camera.zoom > zoom, "+ zooms in");
+    let zoomed = h.state().canvas.camera;
+    h.set_size(egui::vec2(1000.0, 700.0));
+    h.run();
+    assert_eq!(h.state().canvas.camera, zoomed, "a resize after the user zoomed keeps the view");
+    h.key_press(egui::Key::Minus);
+    h.run();
+    assert!(h.state().canvas.camera.zoom < zoomed.zoom, "- zooms out");
+    h.key_press(egui::Key::F);
+    h.run();
+    h.run();
+    assert!(fitted(&h), "F fits");
+}
+
+fn dragging_the_split_divider_moves_it_not_the_view(_: &Arc<GpuContext>) {
+    let mut h = sample(24);
+    h.get_by_label("Split").click();
+    h.run();
+    let rect = h.state().canvas_rect.expect("the canvas was drawn");
+    let camera = h.state().canvas.camera;
+    let on = egui::pos2(rect.center().x, rect.center().y);
+    h.hover_at(on);
+    h.run();
+    button(&h, on, true);
+    h.run();
+    for dx in [20.0, 60.0, 100.0] {
+        h.event(egui::Event::PointerMoved(on + egui::vec2(dx, 0.0)));
+        h.run();
+    }
+    button(&h, on + egui::vec2(100.0, 0.0), false);
+    h.run();
+    let Layout::Split(f) = h.state().layout else { panic!("still split") };
+    let want = (on.x + 100.0 - rect.min.x) / rect.width();
+    assert!((f - want).abs() < 0.01, "the divider follows the pointer: {f} against {want}");
+    assert_eq!(h.state().canvas.camera, camera, "the view did not pan");
 }

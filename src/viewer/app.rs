@@ -72,6 +72,8 @@ pub struct Viewer {
     canvas_device: Option<DeviceChoice>,
     /// The rectangle of the canvas in the last frame.
     pub canvas_rect: Option<Rect>,
+    /// A drag that began on the split divider moves it.
+    dragging_split: bool,
     /// What the pointer is over.
     pub hover: Option<String>,
     /// The last message (an error, a file written).
@@ -110,6 +112,7 @@ impl Viewer {
             gpu: options.gpu,
             canvas_device: None,
             canvas_rect: None,
+            dragging_split: false,
             hover: None,
             status: String::new(),
             path_field: String::new(),
@@ -147,12 +150,14 @@ impl Viewer {
         match source {
             Source::Field(f) => {
                 self.mode = Mode::Halftone;
+                self.canvas.refit();
                 self.cols_fixed = false;
                 self.input = Some(Arc::new(Input::Field(f)));
                 self.submit();
             }
             Source::Plan(plan) => {
                 self.mode = Mode::Halftone;
+                self.canvas.refit();
                 let (map, mapping) = plan_target(&plan);
                 self.params.cols = map.cols;
                 self.cols_fixed = true;
@@ -464,7 +469,7 @@ impl Viewer {
         }
         ui.separator();
         ui.heading("Trade-off");
-        if let Some(scene) = plot::ui(ui, &self.sweep, sweep_psis().len()) {
+        if let Some(scene) = plot::ui(ui, &self.sweep, sweep_psis().len(), self.scene.as_deref()) {
             if let Some(psi) = scene.psi {
                 self.params.psi = psi;
                 self.params.aim = super::params::Aim::Psi;
@@ -495,9 +500,15 @@ impl Viewer {
             if let Layout::Split(f) = &mut self.layout {
                 ui.add(egui::Slider::new(f, 0.0..=1.0).show_value(false).text("split"));
             }
-            if ui.button("Fit").clicked() {
-                self.canvas.fitted = None;
+            if ui.button("Fit").on_hover_text("the whole wall (F)").clicked() {
+                self.canvas.refit();
             }
+            let hundred = format!("the halftone at {ACTUAL_PX} pixels per cell, as halftone.png (1)");
+            if ui.button("100%").on_hover_text(hundred).clicked() {
+                self.canvas.camera.zoom = ACTUAL_PX as f32 / ui.pixels_per_point();
+                self.canvas.moved = true;
+            }
+            ui.label(self.canvas.zoom_readout(ui.pixels_per_point())).on_hover_text("+ and - zoom by a level");
         });
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
@@ -527,7 +538,10 @@ impl Viewer {
         self.canvas.follow_grid(scene.cols(), scene.rows(), panes[0].0.size(), ui.pixels_per_point());
         let pointer = response.hover_pos();
         let pane = pointer.and_then(|p| panes.iter().find(|(r, _)| r.contains(p))).map_or(panes[0].0, |(r, _)| *r);
-        self.canvas.camera.handle(ui, &response, pane);
+        if !self.drag_split(ui, &response, rect) && self.canvas.camera.handle(ui, &response, pane) {
+            self.canvas.moved = true;
+        }
+        self.zoom_keys(ui, pane);
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 0.0, Color32::from_gray(60));
         match self.layout {
@@ -556,7 +570,59 @@ impl Viewer {
     }
 }
 
+/// Pixels per cell of "100%": the halftone as `halftone.png` has it by default.
+const ACTUAL_PX: usize = 32;
+
 impl Viewer {
+    /// Drags the split divider when a drag starts within a few points of it; true while it does
+    /// (the camera does not pan then).
+    fn drag_split(&mut self, ui: &Ui, response: &egui::Response, rect: Rect) -> bool {
+        let Layout::Split(f) = &mut self.layout else { return false };
+        let x = rect.min.x + *f * rect.width();
+        let near = |p: Option<egui::Pos2>| p.is_some_and(|p| (p.x - x).abs() <= 6.0);
+        if response.drag_started() && near(ui.input(|i| i.pointer.press_origin())) {
+            self.dragging_split = true;
+        }
+        if !response.dragged() {
+            self.dragging_split = false;
+        }
+        if self.dragging_split
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            *f = ((p.x - rect.min.x) / rect.width()).clamp(0.0, 1.0);
+        }
+        if near(response.hover_pos()) || self.dragging_split {
+            ui.ctx().set_cursor_icon(egui::CursorIcon::ResizeHorizontal);
+        }
+        self.dragging_split
+    }
+
+    /// F fits, 1 shows 100%, + and - zoom by a level (unless a text field has the keyboard).
+    fn zoom_keys(&mut self, ui: &Ui, pane: Rect) {
+        if ui.ctx().egui_wants_keyboard_input() {
+            return;
+        }
+        let ppp = ui.pixels_per_point();
+        let (fit, actual, zoom_in, zoom_out) = ui.input(|i| {
+            (
+                i.key_pressed(egui::Key::F),
+                i.key_pressed(egui::Key::Num1),
+                i.key_pressed(egui::Key::Plus) || i.key_pressed(egui::Key::Equals),
+                i.key_pressed(egui::Key::Minus),
+            )
+        });
+        if fit {
+            self.canvas.refit();
+        }
+        if actual {
+            self.canvas.camera.zoom = ACTUAL_PX as f32 / ppp;
+            self.canvas.moved = true;
+        }
+        if zoom_in || zoom_out {
+            self.canvas.step_zoom(pane, zoom_in, ppp);
+        }
+    }
+
     /// Supersamples the halftone view where the device parameter says, as matching does: the
     /// window's device for the GPU (the automatic choice takes it when it is a hardware GPU).
     fn canvas_on_device(&mut self) {

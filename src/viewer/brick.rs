@@ -1,6 +1,8 @@
 //! Brick mode: a board (opened from a `wangfab-brick/1` file or new), painted with the mouse
-//! (cells to tile, holes, hand-placed tiles) and solved live after every stroke; when no tiling
-//! exists, the solver's message and the conflicting cell, highlighted.
+//! (cells to tile, holes, hand-placed tiles) as in a paint program (a stroke paints every cell it
+//! crosses, a click paints one, Ctrl+Z / Ctrl+Shift+Z undo and redo strokes and parameter
+//! changes) and solved live after every stroke; when no tiling exists, the solver's message and
+//! the conflicting cell, highlighted; when the board breaks a rule, the cells that break it.
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Ui, vec2};
 
@@ -25,9 +27,39 @@ pub enum Answer {
         message: String,
         cell: Option<(usize, usize)>,
     },
-    /// Not a valid board (e.g. a hand-placed tile that disagrees with its neighbour).
-    Invalid(String),
+    /// Not a valid board (e.g. a hand-placed tile that disagrees with its neighbour): the
+    /// message and the cells it names.
+    Invalid { message: String, cells: Vec<(usize, usize)> },
 }
+
+/// The cells a board error names.
+fn error_cells(e: &BoardError) -> Vec<(usize, usize)> {
+    match *e {
+        BoardError::PlacedConflict { a, b } => vec![a, b],
+        BoardError::TileColor { col, row, .. }
+        | BoardError::NotBrick { col, row, .. }
+        | BoardError::BoundaryOffCell { col, row, .. }
+        | BoardError::BoundaryInner { col, row, .. }
+        | BoardError::BoundaryColor { col, row, .. }
+        | BoardError::BoundaryConflict { col, row, .. } => vec![(col, row)],
+        _ => Vec::new(),
+    }
+}
+
+/// What undo restores: the board and the solver's parameters.
+#[derive(Clone, PartialEq)]
+struct Snapshot {
+    cols: usize,
+    rows: usize,
+    colors: usize,
+    periodic: bool,
+    cells: Vec<Cell>,
+    boundary: Vec<BoundaryLeg>,
+    seed: u64,
+}
+
+/// Undo steps kept.
+const MAX_UNDO: usize = 200;
 
 pub struct BrickEditor {
     pub cols: usize,
@@ -45,6 +77,15 @@ pub struct BrickEditor {
     new_size: (usize, usize),
     /// Where the board was last drawn (screen points).
     pub board_rect: Option<Rect>,
+    /// The states before each edit (newest last), and the undone ones.
+    undo: Vec<Snapshot>,
+    redo: Vec<Snapshot>,
+    /// The cell the stroke in progress painted last.
+    stroke: Option<(usize, usize)>,
+    /// "New board" was pressed with edits to lose: asking.
+    confirm_new: bool,
+    /// The last edit changed the seed or the colours (the next such change joins its step).
+    param_run: bool,
 }
 
 /// Leg colours (up to 8 distinct, then repeating).
@@ -72,9 +113,14 @@ impl Default for BrickEditor {
             tool: Tool::Hole,
             brush: [0, 1, 0, 2],
             seed: 0,
-            answer: Answer::Invalid(String::new()),
+            answer: Answer::Invalid { message: String::new(), cells: Vec::new() },
             new_size: (cols, rows),
             board_rect: None,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            stroke: None,
+            confirm_new: false,
+            param_run: false,
         };
         e.solve();
         e
@@ -108,7 +154,7 @@ impl BrickEditor {
     /// Solves the board as it stands.
     pub fn solve(&mut self) {
         self.answer = match self.board() {
-            Err(e) => Answer::Invalid(e.to_string()),
+            Err(e) => Answer::Invalid { message: e.to_string(), cells: error_cells(&e) },
             Ok(board) => match solve(&board, self.seed) {
                 Ok(solved) => Answer::Solved(solved),
                 Err(u) => {
@@ -127,25 +173,128 @@ impl BrickEditor {
         match &self.answer {
             Answer::Solved(b) => format!("tiled: {} x {} board, {} colours", b.cols(), b.rows(), b.colors()),
             Answer::Unsolved { message, .. } => message.clone(),
-            Answer::Invalid(e) => format!("not a valid board: {e}"),
+            Answer::Invalid { message, .. } => format!("not a valid board: {message}"),
         }
     }
 
-    /// Paints `cell` with the tool; returns whether anything changed.
-    pub fn paint(&mut self, col: usize, row: usize) -> bool {
-        let new = match self.tool {
-            Tool::Region => Cell::Free,
-            Tool::Hole => Cell::Off,
-            Tool::Place => Cell::Placed(Tile(self.brush)),
-        };
-        let i = row * self.cols + col;
-        if self.cells[i] == new {
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            cols: self.cols,
+            rows: self.rows,
+            colors: self.colors,
+            periodic: self.periodic,
+            cells: self.cells.clone(),
+            boundary: self.boundary.clone(),
+            seed: self.seed,
+        }
+    }
+
+    fn restore(&mut self, s: Snapshot) {
+        self.param_run = false;
+        (self.cols, self.rows, self.colors, self.periodic, self.seed) = (s.cols, s.rows, s.colors, s.periodic, s.seed);
+        (self.cells, self.boundary) = (s.cells, s.boundary);
+        self.brush = self.brush.map(|c| c.min((self.colors - 1) as u8));
+        self.solve();
+    }
+
+    /// Remembers the state before an edit, for undo.
+    fn begin_edit(&mut self) {
+        self.param_run = false;
+        self.undo.push(self.snapshot());
+        if self.undo.len() > MAX_UNDO {
+            self.undo.remove(0);
+        }
+        self.redo.clear();
+    }
+
+    /// Forgets the last remembered state when the edit after it changed nothing.
+    fn end_edit(&mut self) {
+        if self.undo.last().is_some_and(|s| *s == self.snapshot()) {
+            self.undo.pop();
+        }
+    }
+
+    /// Whether there are edits that a new board would lose.
+    pub fn edited(&self) -> bool {
+        !self.undo.is_empty()
+    }
+
+    /// Undoes the last edit; false when there is none.
+    pub fn undo(&mut self) -> bool {
+        let Some(s) = self.undo.pop() else { return false };
+        self.redo.push(self.snapshot());
+        self.restore(s);
+        true
+    }
+
+    /// Redoes the last undone edit; false when there is none.
+    pub fn redo(&mut self) -> bool {
+        let Some(s) = self.redo.pop() else { return false };
+        self.undo.push(self.snapshot());
+        self.restore(s);
+        true
+    }
+
+    /// Whether the tool can paint: a hand-placed tile must be a brick tile.
+    pub fn can_paint(&self) -> bool {
+        self.tool != Tool::Place || crate::brick::tiles::is_brick(self.brush)
+    }
+
+    /// Paints `cells` with the tool (holes and cells to tile leave hand-placed tiles alone; the
+    /// region tool erases them), then solves once; returns whether anything changed.
+    pub fn paint_cells(&mut self, cells: &[(usize, usize)]) -> bool {
+        if !self.can_paint() {
             return false;
         }
-        self.cells[i] = new;
-        self.prune_boundary();
+        let mut changed = false;
+        for &(col, row) in cells {
+            let i = row * self.cols + col;
+            let new = match (self.tool, self.cells[i]) {
+                (Tool::Hole, Cell::Placed(_)) => continue,
+                (Tool::Hole, _) => Cell::Off,
+                (Tool::Region, _) => Cell::Free,
+                (Tool::Place, _) => Cell::Placed(Tile(self.brush)),
+            };
+            changed |= self.cells[i] != new;
+            self.cells[i] = new;
+        }
+        if changed {
+            self.prune_boundary();
+            self.solve();
+        }
+        changed
+    }
+
+    /// Paints one cell (see [`paint_cells`](Self::paint_cells)), as one undoable edit.
+    pub fn paint(&mut self, col: usize, row: usize) -> bool {
+        self.begin_edit();
+        let changed = self.paint_cells(&[(col, row)]);
+        self.end_edit();
+        changed
+    }
+
+    /// A new empty board of the size set in the panel, as one undoable edit.
+    fn new_board(&mut self) {
+        self.begin_edit();
+        (self.cols, self.rows) = self.new_size;
+        self.cells = vec![Cell::Free; self.cols * self.rows];
+        self.boundary.clear();
         self.solve();
-        true
+    }
+
+    /// Ctrl+Z undoes, Ctrl+Shift+Z (or Ctrl+Y) redoes.
+    pub fn shortcuts(&mut self, ui: &Ui) {
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        let redo = [
+            KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z),
+            KeyboardShortcut::new(Modifiers::COMMAND, Key::Y),
+        ];
+        let undo = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
+        if ui.input_mut(|i| redo.iter().any(|s| i.consume_shortcut(s))) {
+            self.redo();
+        } else if ui.input_mut(|i| i.consume_shortcut(&undo)) {
+            self.undo();
+        }
     }
 
     /// Drops boundary constraints that no longer lead off the board.
@@ -174,7 +323,7 @@ impl BrickEditor {
             ui.radio_value(&mut self.tool, Tool::Place, "tile");
         });
         ui.horizontal(|ui| {
-            ui.label("tile");
+            ui.label("brush");
             let max = (self.colors - 1) as u8;
             for (leg, name) in self.brush.iter_mut().zip(["e", "n", "w", "s"]) {
                 let label = ui.label(name);
@@ -182,24 +331,53 @@ impl BrickEditor {
             }
         });
         if !crate::brick::tiles::is_brick(self.brush) {
-            ui.colored_label(Color32::from_rgb(200, 80, 40), "not a brick tile (e = w xor n = s)");
+            let why = "not a brick tile (e = w xor n = s): the tile brush does not paint";
+            ui.colored_label(Color32::from_rgb(200, 80, 40), why);
         }
         ui.horizontal(|ui| {
             let label = ui.label("cols");
             ui.add(egui::DragValue::new(&mut self.new_size.0).range(1..=256)).labelled_by(label.id);
             let label = ui.label("rows");
             ui.add(egui::DragValue::new(&mut self.new_size.1).range(1..=256)).labelled_by(label.id);
-            if ui.button("New board").clicked() {
-                (self.cols, self.rows) = self.new_size;
-                self.cells = vec![Cell::Free; self.cols * self.rows];
-                self.boundary.clear();
-                self.solve();
+            if ui.button("New board").on_hover_text("an empty board of this size (undoable)").clicked() {
+                if self.edited() {
+                    self.confirm_new = true;
+                } else {
+                    self.new_board();
+                }
             }
         });
+        if self.confirm_new {
+            ui.horizontal(|ui| {
+                ui.colored_label(Color32::from_rgb(230, 170, 60), "discard the edits?");
+                if ui.button("Discard").clicked() {
+                    self.confirm_new = false;
+                    self.new_board();
+                }
+                if ui.button("Keep").clicked() {
+                    self.confirm_new = false;
+                }
+            });
+        }
+        ui.horizontal(|ui| {
+            if ui.add_enabled(!self.undo.is_empty(), egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
+                self.undo();
+            }
+            if ui.add_enabled(!self.redo.is_empty(), egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z").clicked() {
+                self.redo();
+            }
+        });
+        let before = self.snapshot();
         let label = ui.label("seed");
         let mut changed = ui.add(egui::DragValue::new(&mut self.seed)).labelled_by(label.id).changed();
         changed |= ui.add(egui::Slider::new(&mut self.colors, 3..=8).text("colours")).changed();
         if changed {
+            // A drag over a parameter's values is one undo step.
+            if !self.param_run {
+                self.undo.push(before);
+                self.redo.clear();
+            }
+            self.param_run = true;
             self.brush = self.brush.map(|c| c.min((self.colors - 1) as u8));
             self.solve();
         }
@@ -214,13 +392,35 @@ impl BrickEditor {
         let rect = Rect::from_min_size(avail.min, size);
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
         self.board_rect = Some(rect);
-        if response.is_pointer_button_down_on()
-            && let Some(p) = ui.input(|i| i.pointer.interact_pos())
-        {
-            let (c, r) = (((p.x - rect.min.x) / unit) as isize, ((p.y - rect.min.y) / unit) as isize);
-            if c >= 0 && r >= 0 && (c as usize) < self.cols && (r as usize) < self.rows {
-                self.paint(c as usize, r as usize);
+        self.shortcuts(ui);
+        let (cols, rows) = (self.cols, self.rows);
+        let cell_of = |p: Pos2| {
+            let (c, r) = (((p.x - rect.min.x) / unit).floor(), ((p.y - rect.min.y) / unit).floor());
+            (c >= 0.0 && r >= 0.0 && (c as usize) < cols && (r as usize) < rows).then_some((c as usize, r as usize))
+        };
+        // A stroke: from the press on the board to the release, painting every cell on the line
+        // between successive pointer positions; a click is a stroke of one cell.
+        let (down, pos) = ui.input(|i| (i.pointer.primary_down(), i.pointer.interact_pos()));
+        let pressed = response.is_pointer_button_down_on() || response.clicked() || response.drag_started();
+        if pressed && self.stroke.is_none() && let Some(cell) = pos.and_then(cell_of) {
+            self.begin_edit();
+            self.paint_cells(&[cell]);
+            self.stroke = Some(cell);
+        }
+        if let (Some(from), Some(p)) = (self.stroke, pos) {
+            let to = cell_of(p).unwrap_or_else(|| {
+                let c = ((p.x - rect.min.x) / unit).clamp(0.0, cols as f32 - 1.0) as usize;
+                let r = ((p.y - rect.min.y) / unit).clamp(0.0, rows as f32 - 1.0) as usize;
+                (c, r)
+            });
+            if to != from {
+                self.paint_cells(&line(from, to));
+                self.stroke = Some(to);
             }
+        }
+        if self.stroke.is_some() && !down {
+            self.stroke = None;
+            self.end_edit();
         }
         let painter = ui.painter_at(rect);
         let shown = match &self.answer {
@@ -251,12 +451,40 @@ impl BrickEditor {
                 }
             }
         }
-        if let Answer::Unsolved { cell: Some((c, r)), .. } = self.answer {
+        let bad: Vec<(usize, usize)> = match &self.answer {
+            Answer::Unsolved { cell: Some(cell), .. } => vec![*cell],
+            Answer::Invalid { cells, .. } => cells.clone(),
+            _ => Vec::new(),
+        };
+        for (c, r) in bad {
             let min = rect.min + vec2(c as f32 * unit, r as f32 * unit);
-            let bad = Rect::from_min_size(min, vec2(unit, unit));
-            painter.rect_stroke(bad, 0.0, Stroke::new(3.0, Color32::RED), StrokeKind::Inside);
+            let cell = Rect::from_min_size(min, vec2(unit, unit));
+            painter.rect_stroke(cell, 0.0, Stroke::new(3.0, Color32::RED), StrokeKind::Inside);
         }
     }
+}
+
+/// The cells of the 8-connected line from `a` to `b` (both included; Bresenham).
+fn line(a: (usize, usize), b: (usize, usize)) -> Vec<(usize, usize)> {
+    let (mut x, mut y) = (a.0 as isize, a.1 as isize);
+    let (x1, y1) = (b.0 as isize, b.1 as isize);
+    let (dx, dy) = ((x1 - x).abs(), -(y1 - y).abs());
+    let (sx, sy) = ((x1 - x).signum(), (y1 - y).signum());
+    let mut err = dx + dy;
+    let mut out = vec![(x as usize, y as usize)];
+    while (x, y) != (x1, y1) {
+        let e2 = 2 * err;
+        if e2 >= dy {
+            err += dy;
+            x += sx;
+        }
+        if e2 <= dx {
+            err += dx;
+            y += sy;
+        }
+        out.push((x as usize, y as usize));
+    }
+    out
 }
 
 /// A tile as four triangles meeting in its centre, one per leg, coloured by the leg's colour.
@@ -273,4 +501,46 @@ fn draw_tile(painter: &egui::Painter, rect: Rect, [e, n, w, s]: [u8; 4]) {
     let edge = Stroke::new(0.5, Color32::from_gray(60));
     painter.line_segment([tl, br], edge);
     painter.line_segment([tr, bl], edge);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each step of the line moves to a neighbouring cell (8-connected) and it ends at `b`.
+    #[test]
+    fn lines_are_connected_and_reach_their_end() {
+        for (a, b) in [((0, 0), (7, 3)), ((5, 5), (0, 9)), ((3, 3), (3, 3)), ((9, 0), (0, 0)), ((2, 8), (2, 1))] {
+            let l = line(a, b);
+            assert_eq!((l[0], *l.last().unwrap()), (a, b));
+            let steps = (a.0.abs_diff(b.0)).max(a.1.abs_diff(b.1));
+            assert_eq!(l.len(), steps + 1, "{a:?} -> {b:?}");
+            for w in l.windows(2) {
+                assert!(w[0].0.abs_diff(w[1].0) <= 1 && w[0].1.abs_diff(w[1].1) <= 1, "{a:?} -> {b:?}: {w:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn strokes_undo_and_redo_and_invalid_brushes_do_not_paint() {
+        let mut e = BrickEditor::default();
+        let fresh = e.cells.clone();
+        e.tool = Tool::Hole;
+        e.begin_edit();
+        e.paint_cells(&line((0, 0), (5, 0)));
+        e.end_edit();
+        assert!((0..6).all(|c| e.cells[c] == Cell::Off));
+        assert!(e.undo());
+        assert_eq!(e.cells, fresh);
+        assert!(e.redo());
+        assert_eq!(e.cells[3], Cell::Off);
+        e.tool = Tool::Place;
+        e.brush = [0, 0, 0, 0];
+        assert!(!e.paint(8, 8), "e = w and n = s is no brick tile");
+        e.brush = [0, 1, 0, 2];
+        assert!(e.paint(8, 8));
+        e.tool = Tool::Hole;
+        assert!(!e.paint(8, 8), "holes leave hand-placed tiles alone");
+        assert_eq!(e.undo.len(), 2, "one step per edit that changed something");
+    }
 }

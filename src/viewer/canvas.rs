@@ -137,8 +137,12 @@ struct Layer {
 /// Textures of the views of the current scene.
 pub struct Canvas {
     pub camera: Camera,
-    /// Whether the camera was set for the current grid (fit on the first scene).
+    /// The grid the camera was last set for.
     pub fitted: Option<(usize, usize)>,
+    /// The user zoomed or panned since the last fit; until then every new grid and every new
+    /// canvas size is fitted.
+    pub moved: bool,
+    fit_size: Vec2,
     layers: HashMap<View, Layer>,
     rasters: Option<Rasters>,
     /// Where halftone tiles are supersampled: the window's GPU or the CPU.
@@ -192,6 +196,8 @@ impl Canvas {
         Canvas {
             camera: Camera::default(),
             fitted: None,
+            moved: false,
+            fit_size: Vec2::ZERO,
             layers: HashMap::new(),
             rasters: None,
             coverage,
@@ -292,19 +298,40 @@ impl Canvas {
             .then_some((c.x as usize, c.y as usize))
     }
 
-    /// Fits the camera to the first grid; on a grid of another size (other columns, a preview)
-    /// keeps showing the same part of the wall.
+    /// Fits the whole wall again (and again on every new grid or size, until the user moves).
+    pub fn refit(&mut self) {
+        self.fitted = None;
+        self.moved = false;
+    }
+
+    /// Until the user zooms or pans, fits every grid (a file opened, other columns, a preview and
+    /// its full tiling) to the canvas, and again when the canvas changes size; after that, a grid
+    /// of another size keeps showing the same part of the wall.
     pub fn follow_grid(&mut self, cols: usize, rows: usize, size: Vec2, ppp: f32) {
-        match self.fitted {
-            Some((c, r)) if (c, r) == (cols, rows) => return,
-            Some((c, _)) => {
-                let s = cols as f32 / c as f32;
-                self.camera.center = pos2(self.camera.center.x * s, self.camera.center.y * s);
-                self.camera.zoom /= s;
+        let new_grid = self.fitted != Some((cols, rows));
+        if !self.moved {
+            if new_grid || self.fit_size != size {
+                self.camera = Camera::fit(cols, rows, size, ppp);
+                self.fit_size = size;
             }
-            None => self.camera = Camera::fit(cols, rows, size, ppp),
+        } else if let Some((c, _)) = self.fitted.filter(|_| new_grid) {
+            let s = cols as f32 / c as f32;
+            self.camera.center = pos2(self.camera.center.x * s, self.camera.center.y * s);
+            self.camera.zoom /= s;
         }
         self.fitted = Some((cols, rows));
+    }
+
+    /// The zoom as a line: pixels per cell, or cells per pixel.
+    pub fn zoom_readout(&self, ppp: f32) -> String {
+        let z = self.camera.zoom * ppp;
+        if z >= 1.0 - 1e-3 { format!("{:.0} px per cell", z) } else { format!("{:.0} cells per px", 1.0 / z) }
+    }
+
+    /// One zoom level in (`up`) or out about the centre of `rect`.
+    pub fn step_zoom(&mut self, rect: Rect, up: bool, ppp: f32) {
+        self.camera.zoom_about(rect, rect.center(), if up { 1.0001 } else { 0.9999 }, ppp);
+        self.moved = true;
     }
 }
 
