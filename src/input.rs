@@ -18,13 +18,14 @@ pub const MAX_SIDE: u32 = 1 << 16;
 /// Largest JSON document read (a plan of a million cells stays far below it).
 pub const MAX_DOCUMENT: u64 = 1 << 30;
 
-/// Reads at most `limit` bytes of UTF-8 text from `reader`; more is an error, so a huge or endless
-/// stream costs no more than `limit` bytes of memory.
-pub fn read_text(reader: impl Read, limit: u64) -> Result<String, String> {
+/// Reads at most `limit` bytes of UTF-8 text from `reader`; more is an error (`InvalidData`),
+/// so a huge or endless stream costs no more than `limit` bytes of memory.
+pub fn read_text(reader: impl Read, limit: u64) -> std::io::Result<String> {
     let mut text = String::new();
-    reader.take(limit.saturating_add(1)).read_to_string(&mut text).map_err(|e| e.to_string())?;
+    reader.take(limit.saturating_add(1)).read_to_string(&mut text)?;
     if text.len() as u64 > limit {
-        return Err(format!("over {limit} bytes is too large a document"));
+        let why = format!("over {limit} bytes is too large a document");
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidData, why));
     }
     Ok(text)
 }
@@ -33,7 +34,7 @@ pub fn read_text(reader: impl Read, limit: u64) -> Result<String, String> {
 pub fn read_document(path: &Path) -> Result<String, Error> {
     let bad = |why: String| Error::Input { path: path.to_path_buf(), why };
     let file = std::fs::File::open(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-    read_text(file, MAX_DOCUMENT).map_err(bad)
+    read_text(file, MAX_DOCUMENT).map_err(|e| bad(e.to_string()))
 }
 
 /// Reads and decodes the image at `path`. `per_pixel` is what the caller keeps per pixel after
@@ -161,7 +162,7 @@ mod tests {
     #[test]
     fn a_document_over_the_limit_is_refused_without_reading_it_all() {
         assert_eq!(read_text(&b"{}"[..], 2).unwrap(), "{}");
-        let e = read_text(std::io::repeat(b' '), 1000).unwrap_err();
+        let e = read_text(std::io::repeat(b' '), 1000).unwrap_err().to_string();
         assert!(e.contains("over 1000 bytes"), "{e}");
         assert!(read_text(&[0xFFu8, 0xFE][..], 10).is_err());
     }

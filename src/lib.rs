@@ -48,6 +48,7 @@ pub mod tileset;
 pub mod tiling;
 #[cfg(feature = "viewer")]
 pub mod viewer;
+pub mod workloads;
 
 use std::path::PathBuf;
 

@@ -1,5 +1,6 @@
 //! Subcommands. Each `run` returns the exit code; an `Err` is printed as one line and exits 2.
 
+mod bench;
 mod brick;
 mod choices;
 mod device;
@@ -43,6 +44,8 @@ enum Command {
     Brick(brick::BrickArgs),
     /// Write a plan's fabrication files: cut files (SVG, DXF, STL), cutting sheets, assembly guide, BOM.
     Export(export::ExportArgs),
+    /// Time the standard workloads on the CPU and the GPU, each checked, beside the machine's limits.
+    Bench(bench::BenchArgs),
     /// Open the interactive viewer: live tiling, views, zoom, statistics, brick boards, export.
     #[cfg(feature = "viewer")]
     View(view::ViewArgs),
@@ -71,6 +74,7 @@ pub fn main() -> ExitCode {
         Some(Command::Sweep(args)) => sweep::run(args),
         Some(Command::Brick(args)) => brick::run(args),
         Some(Command::Export(args)) => export::run(args),
+        Some(Command::Bench(args)) => bench::run(args),
         #[cfg(feature = "viewer")]
         Some(Command::View(args)) => view::run(args),
         None => tile::run_sample(),

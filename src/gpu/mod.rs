@@ -15,6 +15,7 @@
 //! machine's best adapter ([`GpuContext::request`]). [`Place::choose`] turns a [`DeviceChoice`]
 //! into where the kernels run, and builds each one there.
 
+mod bandwidth;
 mod context;
 mod error;
 mod kernels;
@@ -24,6 +25,7 @@ mod render;
 
 use std::sync::Arc;
 
+pub use bandwidth::copy_bandwidth;
 pub use context::GpuContext;
 pub use error::GpuError;
 pub use match_error::{CHUNK_BYTES, GpuScorer, MAX_KEEP, candidate_words, uniform_limit};

@@ -19,7 +19,7 @@ impl Plan {
 
     /// Reads (at most [`MAX_DOCUMENT`] bytes), parses and validates a plan document.
     pub fn from_reader(reader: impl Read) -> Result<Plan, Invalid> {
-        Plan::from_json(&read_text(reader, MAX_DOCUMENT)?)
+        Plan::from_json(&read_text(reader, MAX_DOCUMENT).map_err(|e| Invalid(e.to_string()))?)
     }
 
     /// The plan in the file at `path`; the error names the file.
