@@ -10,7 +10,7 @@ use std::sync::Arc;
 use gpu_common::{Mix, gpu};
 use proptest::prelude::*;
 use wangfab::export::{CellTiles, CpuHalftone, Staged, StripSource, line_bytes};
-use wangfab::gpu::{CpuReason, GpuContext, GpuHalftone, Place, write_halftone_on};
+use wangfab::gpu::{CpuReason, GpuContext, GpuHalftone, Place, copy_bandwidth, copy_on_gpu, write_halftone_on};
 use wangfab::tile::{Shape, TileGeometry};
 
 fn main() -> ExitCode {
@@ -19,6 +19,7 @@ fn main() -> ExitCode {
         ("strips_split_into_dispatches", strips_split_into_dispatches),
         ("batches_of_more_than_65535_workgroups", batches_of_more_than_65535_workgroups),
         ("the_png_is_the_same_on_both_devices", the_png_is_the_same_on_both_devices),
+        ("the_copy_kernel_copies_every_byte", the_copy_kernel_copies_every_byte),
     ])
 }
 
@@ -93,4 +94,16 @@ fn the_png_is_the_same_on_both_devices(gpu: &Arc<GpuContext>) {
     write_halftone_on(&Place::Cpu(CpuReason::Chosen), &t, 37, &on_cpu, &mut staged).unwrap();
     staged.commit().unwrap();
     assert!(std::fs::read(&on_gpu).unwrap() == std::fs::read(&on_cpu).unwrap());
+}
+
+/// `copy.wgsl` (the bound of `wangfab bench`) against its CPU twin, a memcpy: every byte, for
+/// sizes that leave the last workgroup partly idle.
+fn the_copy_kernel_copies_every_byte(gpu: &Arc<GpuContext>) {
+    let mut mix = Mix::new(9);
+    for words in [0usize, 1, 255, 256, 257, 70_000, 1 << 20] {
+        let data: Vec<u8> = (0..words * 16).map(|_| mix.draw() as u8).collect();
+        let copied = copy_on_gpu(gpu, &data).unwrap();
+        assert!(copied == data, "{words} words");
+    }
+    assert!(copy_bandwidth(gpu, 1 << 20).unwrap() > 0.0);
 }

@@ -8,7 +8,7 @@
 //! below holds every shader to its mirror, without a GPU.
 
 #[cfg(test)]
-use super::{match_error, rasterize, render};
+use super::{bandwidth, match_error, rasterize, render};
 
 /// A WGSL kernel and what the Rust side assumes of it.
 pub struct Kernel {
@@ -60,7 +60,7 @@ pub(super) use layout;
 
 /// Every kernel.
 #[cfg(test)]
-pub const ALL: [&Kernel; 3] = [&match_error::KERNEL, &rasterize::KERNEL, &render::KERNEL];
+pub const ALL: [&Kernel; 4] = [&match_error::KERNEL, &rasterize::KERNEL, &render::KERNEL, &bandwidth::KERNEL];
 
 #[cfg(test)]
 mod tests {

@@ -9,6 +9,7 @@
 //! | matching error, Eq. 1-4, top-`keep` per superpixel (section 5.1) | `match_error.wgsl` | [`Scorer`] | [`GpuScorer`] | [`CpuScorer`] |
 //! | halftone strips of a plan | `render.wgsl` | [`StripSource`] | [`GpuHalftone`] | [`CpuStrips`] |
 //! | black coverage per k x k sub-cell (section 4.1) | `rasterize.wgsl` | [`Coverage`] | [`GpuRasterizer`] | [`CpuCoverage`] |
+//! | a buffer copy, the bound of `wangfab bench` | `copy.wgsl` | - | [`copy_bandwidth`], [`copy_on_gpu`] | `memcpy` ([`host_copy_bandwidth`](crate::workloads::host_copy_bandwidth)) |
 //!
 //! Every kernel runs on a [`GpuContext`] that the caller builds from its own `wgpu::Device` and
 //! `Queue` ([`GpuContext::new`], as the viewer does with its window's device) or opens on the
@@ -25,7 +26,7 @@ mod render;
 
 use std::sync::Arc;
 
-pub use bandwidth::copy_bandwidth;
+pub use bandwidth::{copy_bandwidth, copy_on_gpu};
 pub use context::GpuContext;
 pub use error::GpuError;
 pub use match_error::{CHUNK_BYTES, GpuScorer, MAX_KEEP, candidate_words, uniform_limit};
