@@ -369,7 +369,10 @@ fn button(h: &Harness<'static, Viewer>, pos: egui::Pos2, pressed: bool) {
 /// The cells that are holes.
 fn holes(h: &Harness<'static, Viewer>) -> Vec<(usize, usize)> {
     let b = &h.state().brick;
-    (0..b.rows).flat_map(|r| (0..b.cols).map(move |c| (c, r))).filter(|&(c, r)| b.cells[r * b.cols + c] == Cell::Off).collect()
+    (0..b.rows)
+        .flat_map(|r| (0..b.cols).map(move |c| (c, r)))
+        .filter(|&(c, r)| b.cells[r * b.cols + c] == Cell::Off)
+        .collect()
 }
 
 /// A press, one pointer sample 11 cells away and a release: the holes form an 8-connected path

@@ -29,7 +29,10 @@ pub enum Answer {
     },
     /// Not a valid board (e.g. a hand-placed tile that disagrees with its neighbour): the
     /// message and the cells it names.
-    Invalid { message: String, cells: Vec<(usize, usize)> },
+    Invalid {
+        message: String,
+        cells: Vec<(usize, usize)>,
+    },
 }
 
 /// The cells a board error names.
@@ -363,7 +366,8 @@ impl BrickEditor {
             if ui.add_enabled(!self.undo.is_empty(), egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
                 self.undo();
             }
-            if ui.add_enabled(!self.redo.is_empty(), egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z").clicked() {
+            if ui.add_enabled(!self.redo.is_empty(), egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z").clicked()
+            {
                 self.redo();
             }
         });
@@ -402,7 +406,10 @@ impl BrickEditor {
         // between successive pointer positions; a click is a stroke of one cell.
         let (down, pos) = ui.input(|i| (i.pointer.primary_down(), i.pointer.interact_pos()));
         let pressed = response.is_pointer_button_down_on() || response.clicked() || response.drag_started();
-        if pressed && self.stroke.is_none() && let Some(cell) = pos.and_then(cell_of) {
+        if pressed
+            && self.stroke.is_none()
+            && let Some(cell) = pos.and_then(cell_of)
+        {
             self.begin_edit();
             self.paint_cells(&[cell]);
             self.stroke = Some(cell);

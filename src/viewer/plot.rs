@@ -34,7 +34,12 @@ const HEIGHT: f32 = 120.0;
 pub fn describe(s: &Scene) -> String {
     let st = &s.plan.stats;
     let psi = s.psi.map_or("-".to_string(), |p| format!("{p:.3}"));
-    format!("psi {psi}: {} pieces, {} types, {:.2}% mean error", total(&st.pieces), total(&st.types), 100.0 * st.mean_error)
+    format!(
+        "psi {psi}: {} pieces, {} types, {:.2}% mean error",
+        total(&st.pieces),
+        total(&st.types),
+        100.0 * st.mean_error
+    )
 }
 
 /// Shows both plots (`current` marked); returns the tiling whose point was clicked.

@@ -22,23 +22,25 @@ fn noise<T: Send>(cols: usize, rows: usize, seed: u64, to: impl Fn(f64) -> T + S
         .map(|&(g, weight)| (g, weight, (0..(g + 1) * (g + 1)).map(|_| rng.random::<f64>()).collect()))
         .collect();
     let side = cols.max(rows).max(1) as f64;
-    (0..cols * rows).into_par_iter().map(|i| {
-        let (x, y) = ((i % cols) as f64 / side, (i / cols) as f64 / side);
-        octaves
-            .iter()
-            .map(|(g, weight, lattice)| {
-                let (fx, fy) = (x * *g as f64, y * *g as f64);
-                let (ix, iy) = ((fx as usize).min(g - 1), (fy as usize).min(g - 1));
-                let (tx, ty) = (fx - ix as f64, fy - iy as f64);
-                let at = |dx: usize, dy: usize| lattice[(iy + dy) * (g + 1) + ix + dx];
-                let top = at(0, 0) * (1.0 - tx) + at(1, 0) * tx;
-                let bottom = at(0, 1) * (1.0 - tx) + at(1, 1) * tx;
-                weight * (top * (1.0 - ty) + bottom * ty)
-            })
-            .sum::<f64>()
-    })
-    .map(to)
-    .collect()
+    (0..cols * rows)
+        .into_par_iter()
+        .map(|i| {
+            let (x, y) = ((i % cols) as f64 / side, (i / cols) as f64 / side);
+            octaves
+                .iter()
+                .map(|(g, weight, lattice)| {
+                    let (fx, fy) = (x * *g as f64, y * *g as f64);
+                    let (ix, iy) = ((fx as usize).min(g - 1), (fy as usize).min(g - 1));
+                    let (tx, ty) = (fx - ix as f64, fy - iy as f64);
+                    let at = |dx: usize, dy: usize| lattice[(iy + dy) * (g + 1) + ix + dx];
+                    let top = at(0, 0) * (1.0 - tx) + at(1, 0) * tx;
+                    let bottom = at(0, 1) * (1.0 - tx) + at(1, 1) * tx;
+                    weight * (top * (1.0 - ty) + bottom * ty)
+                })
+                .sum::<f64>()
+        })
+        .map(to)
+        .collect()
 }
 
 /// A `cols x rows` density map of value noise over `range`.

@@ -11,7 +11,6 @@ use std::rc::Rc;
 use std::sync::OnceLock;
 
 use super::{SEED, Task, inputs};
-use crate::{Error, Invalid};
 use crate::brick::{Board, Cell, solve};
 use crate::density::{Mapping, RangeMode};
 use crate::export::fab::{ExportOptions, export};
@@ -23,6 +22,7 @@ use crate::plan::{Plan, validate};
 use crate::tileset::TileSet;
 use crate::tileset::generate::Generator;
 use crate::tiling::{MultiScaleOptions, Strategy, single_scale_plan, tile_at, tile_single_scale};
+use crate::{Error, Invalid};
 
 /// A workload ready to run.
 pub struct Prepared {
@@ -326,7 +326,8 @@ mod tests {
         let tiled = solve(&board, 7).unwrap();
         assert!(check_brick(&board, &tiled).is_ok());
         let (cols, rows) = (board.cols(), board.rows());
-        let mut cells: Vec<Cell> = (0..rows).flat_map(|r| (0..cols).map(move |c| (c, r))).map(|(c, r)| tiled.cell(c, r)).collect();
+        let mut cells: Vec<Cell> =
+            (0..rows).flat_map(|r| (0..cols).map(move |c| (c, r))).map(|(c, r)| tiled.cell(c, r)).collect();
         let free = cells.iter().position(|c| matches!(c, Cell::Placed(_))).unwrap();
         cells[free] = Cell::Free;
         let broken = Board::new(cols, rows, 3, false, &cells, board.boundary().to_vec()).unwrap();
