@@ -20,7 +20,7 @@ pub const MAX_DOCUMENT: u64 = 1 << 30;
 
 /// Reads at most `limit` bytes of UTF-8 text from `reader`; more is an error (`InvalidData`),
 /// so a huge or endless stream costs no more than `limit` bytes of memory.
-pub fn read_text(reader: impl Read, limit: u64) -> std::io::Result<String> {
+pub fn read_text(reader: impl Read, limit: u64) -> Result<String, std::io::Error> {
     let mut text = String::new();
     reader.take(limit.saturating_add(1)).read_to_string(&mut text)?;
     if text.len() as u64 > limit {

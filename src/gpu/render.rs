@@ -94,7 +94,7 @@ pub struct GpuHalftone<'a> {
 }
 
 impl<'a> GpuHalftone<'a> {
-    /// Rasterises every geometry in its four rotations (as [`CpuHalftone::new`] does) and uploads
+    /// Rasterises every geometry in its four rotations (as [`CpuHalftone::new`](crate::export::CpuHalftone::new) does) and uploads
     /// their runs to `gpu`; `Err` when a size does not fit the device.
     pub fn new(gpu: Arc<GpuContext>, tiles: &'a CellTiles, px: usize) -> Result<Self, Error> {
         Self::with_limit(gpu, tiles, px, u64::MAX)
