@@ -43,6 +43,7 @@ fn main() -> ExitCode {
         ("every_view_shows_the_true_tone_at_every_zoom", every_view_shows_the_true_tone_at_every_zoom),
         ("the_view_fits_until_the_user_zooms_and_keys_zoom", the_view_fits_until_the_user_zooms_and_keys_zoom),
         ("dragging_the_split_divider_moves_it_not_the_view", dragging_the_split_divider_moves_it_not_the_view),
+        ("legends_and_status_lines_say_what_is_shown", legends_and_status_lines_say_what_is_shown),
         (
             "a_fast_stroke_paints_every_cell_it_crosses_and_undo_redo_restore_the_board",
             a_fast_stroke_paints_every_cell_it_crosses_and_undo_redo_restore_the_board,
@@ -206,7 +207,7 @@ fn brick_mode_reports_an_unsolvable_board_and_its_cell(_: &Arc<GpuContext>) {
     v.open_source(Source::Board(unsolvable_board()));
     assert_eq!(v.mode, Mode::Brick);
     let mut h = harness(window, v);
-    assert!(h.query_by_label_contains("no tiling exists").is_some(), "the panel says so");
+    assert!(h.query_all_by_label_contains("no tiling exists").next().is_some(), "the panel says so");
     assert!(h.state().brick.status().contains("cell (1, 1)"), "{}", h.state().brick.status());
     snapshot(&mut h, "viewer_brick_unsolvable");
 }
@@ -510,4 +511,29 @@ fn dragging_the_split_divider_moves_it_not_the_view(_: &Arc<GpuContext>) {
     let want = (on.x + 100.0 - rect.min.x) / rect.width();
     assert!((f - want).abs() < 0.01, "the divider follows the pointer: {f} against {want}");
     assert_eq!(h.state().canvas.camera, camera, "the view did not pan");
+}
+
+/// Each view has its key; a file that fails to open leaves the field naming the file shown; brick
+/// mode's status line is the solver's, not the halftone's statistics.
+fn legends_and_status_lines_say_what_is_shown(_: &Arc<GpuContext>) {
+    let mut h = sample(16);
+    for (view, key) in
+        [("Placement", "4x4 piece"), ("Error", "hottest"), ("Target", "target density"), ("Halftone", "structure")]
+    {
+        h.get_by_label(view).click();
+        h.run();
+        assert!(h.query_by_label_contains(key).is_some(), "the {view} view's key names {key:?}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.png");
+    h.state_mut().open_path(&missing);
+    h.run();
+    assert!(h.query_all_by_value(SAMPLE).next().is_some(), "the file field still names the sample shown");
+    let typed = missing.to_str().unwrap();
+    assert!(h.query_all_by_value(typed).next().is_none(), "the field does not name the file that failed");
+    h.get_by_label("Brick mode").click();
+    h.run();
+    let brick = h.state().brick.status();
+    assert!(h.query_all_by_label(&brick).count() >= 2, "the status line is the solver's: {brick}");
+    assert!(h.query_by_label_contains("pieces, ").is_none(), "no halftone statistics in brick mode");
 }

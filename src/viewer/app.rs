@@ -79,6 +79,8 @@ pub struct Viewer {
     /// The last message (an error, a file written).
     pub status: String,
     path_field: String,
+    /// The file whose contents are shown.
+    shown_path: Option<PathBuf>,
     recent: Recent,
     sweep: Sweep,
     /// The parameters the current sweep was run with (psi and aim aside).
@@ -116,6 +118,7 @@ impl Viewer {
             hover: None,
             status: String::new(),
             path_field: String::new(),
+            shown_path: None,
             recent: Recent::at(options.recent),
             sweep: Sweep::default(),
             sweep_params: None,
@@ -135,10 +138,15 @@ impl Viewer {
 
     /// Opens an image, density field, plan, tile set or brick board; errors go to the status line.
     pub fn open_path(&mut self, path: &Path) {
-        self.path_field = path.display().to_string();
         match open(path) {
-            Err(e) => self.status = e.to_string(),
+            // The field goes back to the file shown: a failed open changes nothing.
+            Err(e) => {
+                self.status = e.to_string();
+                self.path_field = self.shown_path.as_ref().map(|p| p.display().to_string()).unwrap_or_default();
+            }
             Ok(source) => {
+                self.path_field = path.display().to_string();
+                self.shown_path = Some(path.to_path_buf());
                 self.recent.add(path);
                 self.status = format!("opened {}", path.display());
                 self.open_source(source);
@@ -438,6 +446,10 @@ impl Viewer {
                 let stage = p.stage.lock().unwrap_or_else(|e| e.into_inner()).clone();
                 ui.add(egui::ProgressBar::new(done.max(0.02)).desired_width(160.0).text(stage));
             }
+            if self.mode == Mode::Brick {
+                ui.label(self.brick.status());
+                return;
+            }
             if self.preview {
                 ui.label("preview (low resolution)");
             }
@@ -453,11 +465,18 @@ impl Viewer {
 
     fn controls(&mut self, ui: &mut Ui) {
         ui.heading("Parameters");
+        if self.scene.as_ref().is_some_and(|s| s.psi.is_none()) && self.cols_fixed {
+            ui.small("showing the plan as saved: moving a parameter re-tiles its target");
+        }
         if self.params.ui(ui, self.cols_fixed) {
             self.submit();
         }
         ui.separator();
-        ui.heading("Statistics");
+        if self.preview {
+            ui.heading("Statistics (preview)").on_hover_text("of a quarter-resolution tiling; the full one follows");
+        } else {
+            ui.heading("Statistics");
+        }
         match &self.scene {
             Some(scene) => {
                 stats::ui(ui, scene, &self.times, &self.device);
@@ -510,6 +529,9 @@ impl Viewer {
             }
             ui.label(self.canvas.zoom_readout(ui.pixels_per_point())).on_hover_text("+ and - zoom by a level");
         });
+        if self.scene.is_some() {
+            legend(ui, if self.layout == Layout::Single { self.view } else { View::Target });
+        }
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
         let Some(scene) = self.scene.clone() else {
@@ -564,10 +586,56 @@ impl Viewer {
         if let Some(why) = self.canvas.fallback.take() {
             self.status = why;
         }
-        self.hover = pointer
-            .and_then(|p| self.canvas.cell_at(pane, p, scene.cols(), scene.rows()))
-            .map(|(c, r)| describe(&scene, c, r));
+        let hovered = pointer.and_then(|p| self.canvas.cell_at(pane, p, scene.cols(), scene.rows()));
+        if let Some((c, r)) = hovered {
+            // The hovered piece, outlined in every pane.
+            let p = &scene.plan.placements[scene.owner[r * scene.cols() + c] as usize];
+            let k = scene.size[r * scene.cols() + c] as f32;
+            for &(pane, _) in &panes {
+                let min = self.canvas.camera.to_screen(pane, pos2(p.col as f32, p.row as f32));
+                let max = self.canvas.camera.to_screen(pane, pos2(p.col as f32 + k, p.row as f32 + k));
+                let outline = egui::Stroke::new(2.0, Color32::from_rgb(255, 60, 200));
+                ui.painter_at(pane).rect_stroke(Rect::from_min_max(min, max), 0.0, outline, egui::StrokeKind::Outside);
+            }
+        }
+        self.hover = hovered.map(|(c, r)| describe(&scene, c, r));
     }
+}
+
+/// The key of `view`, a row below the view buttons: what black, grey and each colour mean.
+fn legend(ui: &mut Ui, view: View) {
+    let swatch = |ui: &mut Ui, colour: Color32, text: &str| {
+        let (r, _) = ui.allocate_exact_size(egui::vec2(12.0, 12.0), Sense::hover());
+        ui.painter().rect_filled(r, 2.0, colour);
+        ui.label(text);
+    };
+    let grey = |d: f32| super::raster::white(d);
+    ui.horizontal(|ui| match view {
+        View::Halftone => {
+            swatch(ui, Color32::BLACK, "structure");
+            swatch(ui, Color32::WHITE, "open");
+            ui.label("(zoomed out, a pixel's grey is the black fraction under it)");
+        }
+        View::Target => {
+            for d in [0.0, 0.25, 0.5, 0.75, 1.0] {
+                swatch(ui, grey(d), &format!("{d}"));
+            }
+            ui.label("target density, as a halftone of it looks from afar");
+        }
+        View::Placement => {
+            for k in [4usize, 2, 1] {
+                let [r, g, b] = crate::export::size_colour(k);
+                swatch(ui, Color32::from_rgb(r, g, b), &format!("{k}x{k} piece"));
+            }
+        }
+        View::Error => {
+            for e in [0.0, 0.08, 0.16, 0.25] {
+                let [r, g, b] = crate::export::heat(e);
+                swatch(ui, Color32::from_rgb(r, g, b), &format!("{:.0}%", 100.0 * e));
+            }
+            ui.label(format!("|target - density|, {:.0}% and more hottest", 100.0 * crate::export::ERROR_SCALE));
+        }
+    });
 }
 
 /// Pixels per cell of "100%": the halftone as `halftone.png` has it by default.

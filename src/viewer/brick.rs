@@ -385,6 +385,14 @@ impl BrickEditor {
             self.brush = self.brush.map(|c| c.min((self.colors - 1) as u8));
             self.solve();
         }
+        ui.horizontal_wrapped(|ui| {
+            ui.label("leg colours");
+            for c in 0..self.colors {
+                let (r, _) = ui.allocate_exact_size(vec2(12.0, 12.0), Sense::hover());
+                ui.painter().rect_filled(r, 2.0, PALETTE[c % PALETTE.len()]);
+                ui.label(c.to_string());
+            }
+        });
         ui.label(self.status());
     }
 
