@@ -44,6 +44,8 @@ fn main() -> ExitCode {
         ("the_view_fits_until_the_user_zooms_and_keys_zoom", the_view_fits_until_the_user_zooms_and_keys_zoom),
         ("dragging_the_split_divider_moves_it_not_the_view", dragging_the_split_divider_moves_it_not_the_view),
         ("legends_and_status_lines_say_what_is_shown", legends_and_status_lines_say_what_is_shown),
+        ("cancel_stops_a_tiling_and_keeps_the_plan_shown", cancel_stops_a_tiling_and_keeps_the_plan_shown),
+        ("a_narrow_window_keeps_room_for_the_wall", a_narrow_window_keeps_room_for_the_wall),
         (
             "a_fast_stroke_paints_every_cell_it_crosses_and_undo_redo_restore_the_board",
             a_fast_stroke_paints_every_cell_it_crosses_and_undo_redo_restore_the_board,
@@ -536,4 +538,54 @@ fn legends_and_status_lines_say_what_is_shown(_: &Arc<GpuContext>) {
     let brick = h.state().brick.status();
     assert!(h.query_all_by_label(&brick).count() >= 2, "the status line is the solver's: {brick}");
     assert!(h.query_by_label_contains("pieces, ").is_none(), "no halftone statistics in brick mode");
+}
+
+/// A tiling posted and cancelled: nothing runs, its reply never replaces the plan shown, and the
+/// status says so; the next change tiles again.
+fn cancel_stops_a_tiling_and_keeps_the_plan_shown(_: &Arc<GpuContext>) {
+    let mut h = sample(16);
+    let shown = h.state().scene.clone().unwrap().plan.to_json();
+    h.state_mut().params.cols = 300;
+    h.state_mut().submit();
+    h.run();
+    assert!(h.state().running());
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert!(!h.state().running(), "nothing runs");
+    assert!(h.query_by_label_contains("cancelled").is_some(), "the status says so");
+    // Whatever the worker still sends of the cancelled tiling is dropped.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    h.run();
+    assert!(h.state().scene.as_ref().unwrap().plan.to_json() == shown, "the plan shown stays");
+    h.state_mut().params.cols = 20;
+    h.state_mut().submit();
+    settle(&mut h);
+    assert_eq!(h.state().scene.as_ref().unwrap().cols(), 20, "the next change tiles again");
+}
+
+/// At 560 points wide the side panel takes a third at most and the canvas the rest; the Panel
+/// button hides it; at 900 points the top bar's buttons are laid out in the first frame.
+fn a_narrow_window_keeps_room_for_the_wall(_: &Arc<GpuContext>) {
+    let mut h = sample(16);
+    h.set_size(egui::vec2(560.0, 600.0));
+    h.run();
+    h.run();
+    let canvas = h.state().canvas_rect.expect("the canvas was drawn").width();
+    assert!(canvas >= 0.6 * 560.0, "the canvas is {canvas} of 560 points");
+    h.get_by_label("Panel").click();
+    h.run();
+    h.run();
+    let wide = h.state().canvas_rect.unwrap().width();
+    assert!(wide >= 0.9 * 560.0, "without the panel the canvas is {wide} of 560 points");
+    let window = window();
+    let v = viewer_with(&window, Params { cols: 16, ..Params::default() });
+    let mut h = Harness::builder()
+        .with_size([900.0, 640.0])
+        .renderer(WgpuTestRenderer::from_render_state(window))
+        .build_ui_state(|ui, v: &mut Viewer| v.ui(ui), v);
+    h.run();
+    for name in ["Export", "Cut files", "Screenshot"] {
+        let r = h.get_by_label(name).rect();
+        assert!(r.max.x <= 900.0 && r.width() > 10.0, "{name} at {r:?}");
+    }
 }

@@ -74,6 +74,9 @@ pub struct Viewer {
     pub canvas_rect: Option<Rect>,
     /// A drag that began on the split divider moves it.
     dragging_split: bool,
+    /// The side panel is shown; the top bar's height in the last frame.
+    pub panel_open: bool,
+    top_height: Option<f32>,
     /// What the pointer is over.
     pub hover: Option<String>,
     /// The last message (an error, a file written).
@@ -115,6 +118,8 @@ impl Viewer {
             canvas_device: None,
             canvas_rect: None,
             dragging_split: false,
+            panel_open: true,
+            top_height: None,
             hover: None,
             status: String::new(),
             path_field: String::new(),
@@ -228,6 +233,17 @@ impl Viewer {
     }
 
     /// Whether the latest tiling has not arrived yet.
+    /// Stops the running tiling and sweep (they reply nothing); the scene shown stays.
+    pub fn cancel(&mut self) {
+        self.generation += 1;
+        self.sweep.generation += 1;
+        self.worker.cancel(self.generation, self.sweep.generation);
+        self.pending = None;
+        self.sweep.done = true;
+        self.sweep_params = None;
+        self.status = "cancelled: showing the last tiling".into();
+    }
+
     pub fn running(&self) -> bool {
         self.pending.as_ref().is_some_and(|p| p.tiling.is_none())
     }
@@ -290,14 +306,28 @@ impl Viewer {
         }
         self.save_screenshot();
 
-        egui::Panel::top("files").show(ui, |ui| self.top_bar(ui));
+        let top = egui::Panel::top("files").show(ui, |ui| self.top_bar(ui)).response.rect.height();
+        if self.top_height != Some(top) {
+            // The bar wrapped onto another number of lines: lay the frame out again at once, not
+            // at the next mouse move.
+            self.top_height = Some(top);
+            ctx.request_discard("the top bar changed height");
+        }
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
-        egui::Panel::left("controls").default_size(340.0).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| match self.mode {
-                Mode::Halftone => self.controls(ui),
-                Mode::Brick => self.brick.panel(ui),
-            });
-        });
+        // A third of the window, 200 to 360 points; collapsible (the Panel button, or drag it shut).
+        let width = (0.32 * ui.available_width()).clamp(200.0, 360.0);
+        let mut open = self.panel_open;
+        egui::Panel::left("controls").resizable(true).default_size(width).min_size(180.0).show_collapsible(
+            ui,
+            &mut open,
+            |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| match self.mode {
+                    Mode::Halftone => self.controls(ui),
+                    Mode::Brick => self.brick.panel(ui),
+                });
+            },
+        );
+        self.panel_open = open;
         egui::CentralPanel::default().show(ui, |ui| match self.mode {
             Mode::Halftone => self.central(ui),
             Mode::Brick => self.brick.canvas(ui),
@@ -343,9 +373,10 @@ impl Viewer {
 
     fn top_bar(&mut self, ui: &mut Ui) {
         ui.horizontal_wrapped(|ui| {
+            ui.toggle_value(&mut self.panel_open, "Panel").on_hover_text("show or hide the side panel");
             let label = ui.label("file");
             let field =
-                ui.add(egui::TextEdit::singleline(&mut self.path_field).desired_width(220.0)).labelled_by(label.id);
+                ui.add(egui::TextEdit::singleline(&mut self.path_field).desired_width(160.0)).labelled_by(label.id);
             let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
             if ui.button("Open").clicked() || enter {
                 let p = PathBuf::from(self.path_field.trim());
@@ -445,6 +476,9 @@ impl Viewer {
                 let done = p.done.load(std::sync::atomic::Ordering::Relaxed) as f32 / 1000.0;
                 let stage = p.stage.lock().unwrap_or_else(|e| e.into_inner()).clone();
                 ui.add(egui::ProgressBar::new(done.max(0.02)).desired_width(160.0).text(stage));
+                if ui.button("Cancel").on_hover_text("stop this tiling; the plan shown stays").clicked() {
+                    self.cancel();
+                }
             }
             if self.mode == Mode::Brick {
                 ui.label(self.brick.status());

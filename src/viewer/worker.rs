@@ -123,6 +123,14 @@ impl Worker {
         self.send(Request::Sweep { generation, input, params, psis });
     }
 
+    /// Makes every tiling before `generation` and every sweep before `sweep` stale: a running
+    /// tiling stops at its next stage and replies nothing, a sweep stops at its next point.
+    pub fn cancel(&self, generation: u64, sweep: u64) {
+        self.latest.store(generation, Ordering::SeqCst);
+        self.sweep_latest.store(sweep, Ordering::SeqCst);
+        self.progress.set(0, "cancelled");
+    }
+
     pub fn set_tileset(&self, set: Option<Box<TileSet>>) {
         self.send(Request::TileSet(set));
     }
