@@ -49,10 +49,12 @@ pub fn ui(ui: &mut Ui, scene: &Scene, times: &Times, device: &str) {
         ui.label(format!("level {0}x{0}: +{1} dynamic types", l.k, l.dynamic_types));
     }
     if !times.is_empty() {
-        ui.separator();
-        for (name, d) in times {
-            ui.label(format!("{name}: {:.1} ms", d.as_secs_f64() * 1e3));
-        }
+        let total: f64 = times.iter().map(|(_, d)| d.as_secs_f64()).sum();
+        egui::CollapsingHeader::new(format!("stages: {:.1} ms", total * 1e3)).id_salt("stage times").show(ui, |ui| {
+            for (name, d) in times {
+                ui.label(format!("{name}: {:.1} ms", d.as_secs_f64() * 1e3));
+            }
+        });
     }
     if !device.is_empty() {
         ui.small(device);
