@@ -47,6 +47,10 @@ fn main() -> ExitCode {
         ("cancel_stops_a_tiling_and_keeps_the_plan_shown", cancel_stops_a_tiling_and_keeps_the_plan_shown),
         ("a_narrow_window_keeps_room_for_the_wall", a_narrow_window_keeps_room_for_the_wall),
         (
+            "brick_mode_zooms_pans_and_describes_the_cell_under_the_pointer",
+            brick_mode_zooms_pans_and_describes_the_cell_under_the_pointer,
+        ),
+        (
             "a_fast_stroke_paints_every_cell_it_crosses_and_undo_redo_restore_the_board",
             a_fast_stroke_paints_every_cell_it_crosses_and_undo_redo_restore_the_board,
         ),
@@ -343,6 +347,17 @@ fn every_view_shows_the_true_tone_at_every_zoom(_: &Arc<GpuContext>) {
     h.state_mut().canvas.camera.zoom = 0.45;
     h.run();
     check(&mut h, "side by side");
+    // The GPU choice supersamples on the window's device (rasterize.wgsl), to the same tone.
+    h.state_mut().params.device = DeviceChoice::Gpu;
+    h.get_by_label("Halftone").click();
+    h.run();
+    let adapter = h.state().canvas.coverage_name();
+    assert!(!adapter.contains("CPU"), "the halftone view is supersampled on {adapter}");
+    for zoom in [2.0f32, 3.0, 5.0, 8.0] {
+        h.state_mut().canvas.camera.zoom = zoom;
+        h.run();
+        check(&mut h, "halftone on the GPU");
+    }
 }
 
 /// The default 16 x 10 brick board in brick mode, with the hole tool, and the screen centre of a
@@ -588,4 +603,54 @@ fn a_narrow_window_keeps_room_for_the_wall(_: &Arc<GpuContext>) {
         let r = h.get_by_label(name).rect();
         assert!(r.max.x <= 900.0 && r.width() > 10.0, "{name} at {r:?}");
     }
+}
+
+/// The wheel zooms the board about the pointer, a secondary-button drag pans it without painting,
+/// the cell under the pointer is named in the status line, and a click after all that paints
+/// the cell under the pointer.
+fn brick_mode_zooms_pans_and_describes_the_cell_under_the_pointer(_: &Arc<GpuContext>) {
+    let (mut h, at) = brick_board_with_holes_tool();
+    h.hover_at(at(8, 5));
+    h.run();
+    let hover = h.state().brick.hover.clone().expect("the pointer is over a cell");
+    assert!(hover.starts_with("cell (8, 5)"), "{hover}");
+    assert!(h.query_by_label(&hover).is_some(), "the status line names it");
+    let zoom = h.state().brick.camera.zoom;
+    for _ in 0..5 {
+        h.event(egui::Event::MouseWheel {
+            unit: egui::MouseWheelUnit::Point,
+            delta: egui::vec2(0.0, 60.0),
+            phase: egui::TouchPhase::Move,
+            source: egui::MouseWheelSource::Wheel,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.run();
+    }
+    assert!(h.state().brick.camera.zoom > zoom, "the wheel zooms in");
+    let center = h.state().brick.camera.center;
+    let from = at(8, 5);
+    let secondary = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Secondary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    h.event(secondary(from, true));
+    h.run();
+    for dx in [10.0, 30.0, 60.0] {
+        h.event(egui::Event::PointerMoved(from + egui::vec2(dx, 0.0)));
+        h.run();
+    }
+    h.event(secondary(from + egui::vec2(60.0, 0.0), false));
+    h.run();
+    assert!(h.state().brick.camera.center.x < center.x, "the secondary button pans");
+    assert!(holes(&h).is_empty(), "panning paints nothing");
+    let board = h.state().brick.board_rect.unwrap();
+    let unit = board.width() / h.state().brick.cols as f32;
+    let cell = board.min + egui::vec2(6.5 * unit, 4.5 * unit);
+    h.hover_at(cell);
+    button(&h, cell, true);
+    button(&h, cell, false);
+    h.run();
+    assert_eq!(holes(&h), [(6, 4)], "a click paints the cell under the pointer");
 }

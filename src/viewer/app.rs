@@ -481,7 +481,7 @@ impl Viewer {
                 }
             }
             if self.mode == Mode::Brick {
-                ui.label(self.brick.status());
+                ui.label(self.brick.hover.clone().unwrap_or_else(|| self.brick.status()));
                 return;
             }
             if self.preview {
@@ -594,7 +594,7 @@ impl Viewer {
         self.canvas.follow_grid(scene.cols(), scene.rows(), panes[0].0.size(), ui.pixels_per_point());
         let pointer = response.hover_pos();
         let pane = pointer.and_then(|p| panes.iter().find(|(r, _)| r.contains(p))).map_or(panes[0].0, |(r, _)| *r);
-        if !self.drag_split(ui, &response, rect) && self.canvas.camera.handle(ui, &response, pane) {
+        if !self.drag_split(ui, &response, rect) && self.canvas.camera.handle(ui, &response, pane, response.dragged()) {
             self.canvas.moved = true;
         }
         self.zoom_keys(ui, pane);

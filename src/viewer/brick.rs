@@ -6,6 +6,8 @@
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Ui, vec2};
 
+use super::canvas::Camera;
+
 use crate::brick::{Board, BoardError, BoundaryLeg, Cell, Tile, solve};
 
 /// What a stroke paints.
@@ -89,6 +91,13 @@ pub struct BrickEditor {
     confirm_new: bool,
     /// The last edit changed the seed or the colours (the next such change joins its step).
     param_run: bool,
+    /// The view of the board; the board and canvas size it was fitted to; whether the user has
+    /// zoomed or panned since (then it is not fitted again).
+    pub camera: Camera,
+    fitted: Option<(usize, usize, egui::Vec2)>,
+    moved: bool,
+    /// The cell under the pointer, described.
+    pub hover: Option<String>,
 }
 
 /// Leg colours (up to 8 distinct, then repeating).
@@ -124,6 +133,10 @@ impl Default for BrickEditor {
             stroke: None,
             confirm_new: false,
             param_run: false,
+            camera: Camera::default(),
+            fitted: None,
+            moved: false,
+            hover: None,
         };
         e.solve();
         e
@@ -396,24 +409,42 @@ impl BrickEditor {
         ui.label(self.status());
     }
 
-    /// The board, painted with the mouse.
+    /// The board, painted with the primary button; the wheel zooms about the pointer, the
+    /// secondary or middle button pans, F fits, and the pointer's cell is described.
     pub fn canvas(&mut self, ui: &mut Ui) {
-        let avail = ui.available_rect_before_wrap();
-        let unit = (avail.width() / self.cols as f32).min(avail.height() / self.rows as f32).max(1.0);
-        let size = vec2(unit * self.cols as f32, unit * self.rows as f32);
-        let rect = Rect::from_min_size(avail.min, size);
+        let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
-        self.board_rect = Some(rect);
-        self.shortcuts(ui);
+        let ppp = ui.pixels_per_point();
         let (cols, rows) = (self.cols, self.rows);
+        let refit = ui.input(|i| i.key_pressed(egui::Key::F)) && !ui.ctx().egui_wants_keyboard_input();
+        if refit {
+            self.moved = false;
+        }
+        if !self.moved && self.fitted != Some((cols, rows, rect.size())) || refit {
+            self.camera = Camera::fit(cols, rows, rect.size(), ppp);
+            self.fitted = Some((cols, rows, rect.size()));
+        }
+        let pan =
+            response.dragged_by(egui::PointerButton::Secondary) || response.dragged_by(egui::PointerButton::Middle);
+        if self.camera.handle(ui, &response, rect, pan) {
+            self.moved = true;
+        }
+        let camera = self.camera;
+        let board = Rect::from_min_max(
+            camera.to_screen(rect, egui::pos2(0.0, 0.0)),
+            camera.to_screen(rect, egui::pos2(cols as f32, rows as f32)),
+        );
+        self.board_rect = Some(board);
+        self.shortcuts(ui);
         let cell_of = |p: Pos2| {
-            let (c, r) = (((p.x - rect.min.x) / unit).floor(), ((p.y - rect.min.y) / unit).floor());
-            (c >= 0.0 && r >= 0.0 && (c as usize) < cols && (r as usize) < rows).then_some((c as usize, r as usize))
+            let at = camera.to_cell(rect, p);
+            (at.x >= 0.0 && at.y >= 0.0 && (at.x as usize) < cols && (at.y as usize) < rows)
+                .then_some((at.x as usize, at.y as usize))
         };
         // A stroke: from the press on the board to the release, painting every cell on the line
         // between successive pointer positions; a click is a stroke of one cell.
         let (down, pos) = ui.input(|i| (i.pointer.primary_down(), i.pointer.interact_pos()));
-        let pressed = response.is_pointer_button_down_on() || response.clicked() || response.drag_started();
+        let pressed = (down && response.is_pointer_button_down_on()) || response.clicked();
         if pressed
             && self.stroke.is_none()
             && let Some(cell) = pos.and_then(cell_of)
@@ -423,11 +454,8 @@ impl BrickEditor {
             self.stroke = Some(cell);
         }
         if let (Some(from), Some(p)) = (self.stroke, pos) {
-            let to = cell_of(p).unwrap_or_else(|| {
-                let c = ((p.x - rect.min.x) / unit).clamp(0.0, cols as f32 - 1.0) as usize;
-                let r = ((p.y - rect.min.y) / unit).clamp(0.0, rows as f32 - 1.0) as usize;
-                (c, r)
-            });
+            let at = camera.to_cell(rect, p);
+            let to = (at.x.clamp(0.0, cols as f32 - 1.0) as usize, at.y.clamp(0.0, rows as f32 - 1.0) as usize);
             if to != from {
                 self.paint_cells(&line(from, to));
                 self.stroke = Some(to);
@@ -438,31 +466,32 @@ impl BrickEditor {
             self.end_edit();
         }
         let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 0.0, Color32::from_gray(28));
         let shown = match &self.answer {
             Answer::Solved(b) => Some(b),
             _ => None,
         };
-        for r in 0..self.rows {
-            for c in 0..self.cols {
-                let min = rect.min + vec2(c as f32 * unit, r as f32 * unit);
-                let cell_rect = Rect::from_min_size(min, vec2(unit, unit));
-                let cell = shown.map_or(self.cells[r * self.cols + c], |b| b.cell(c, r));
-                match cell {
+        let cell_rect = |c: usize, r: usize| {
+            Rect::from_min_max(
+                camera.to_screen(rect, egui::pos2(c as f32, r as f32)),
+                camera.to_screen(rect, egui::pos2(c as f32 + 1.0, r as f32 + 1.0)),
+            )
+        };
+        let Some(visible) = camera.visible(rect, cols, rows) else { return };
+        for r in visible.row..visible.row + visible.rows {
+            for c in visible.col..visible.col + visible.cols {
+                let at = cell_rect(c, r);
+                match shown.map_or(self.cells[r * cols + c], |b| b.cell(c, r)) {
                     Cell::Off => {
-                        painter.rect_filled(cell_rect, 0.0, Color32::from_gray(40));
+                        painter.rect_filled(at, 0.0, Color32::from_gray(40));
                     }
                     Cell::Free => {
-                        painter.rect_filled(cell_rect, 0.0, Color32::from_gray(215));
+                        painter.rect_filled(at, 0.0, Color32::from_gray(215));
                     }
-                    Cell::Placed(Tile(legs)) => draw_tile(&painter, cell_rect, legs),
+                    Cell::Placed(Tile(legs)) => draw_tile(&painter, at, legs),
                 }
-                if matches!(self.cells[r * self.cols + c], Cell::Placed(_)) {
-                    painter.rect_stroke(
-                        cell_rect.shrink(1.0),
-                        0.0,
-                        Stroke::new(2.0, Color32::BLACK),
-                        StrokeKind::Inside,
-                    );
+                if matches!(self.cells[r * cols + c], Cell::Placed(_)) {
+                    painter.rect_stroke(at.shrink(1.0), 0.0, Stroke::new(2.0, Color32::BLACK), StrokeKind::Inside);
                 }
             }
         }
@@ -472,9 +501,31 @@ impl BrickEditor {
             _ => Vec::new(),
         };
         for (c, r) in bad {
-            let min = rect.min + vec2(c as f32 * unit, r as f32 * unit);
-            let cell = Rect::from_min_size(min, vec2(unit, unit));
-            painter.rect_stroke(cell, 0.0, Stroke::new(3.0, Color32::RED), StrokeKind::Inside);
+            painter.rect_stroke(cell_rect(c, r), 0.0, Stroke::new(3.0, Color32::RED), StrokeKind::Inside);
+        }
+        self.hover = response.hover_pos().and_then(cell_of).map(|(c, r)| {
+            painter.rect_stroke(
+                cell_rect(c, r),
+                0.0,
+                Stroke::new(2.0, Color32::from_rgb(255, 60, 200)),
+                StrokeKind::Outside,
+            );
+            self.describe(c, r)
+        });
+    }
+
+    /// One line about cell (c, r): what it is and, when tiled, its legs.
+    pub fn describe(&self, c: usize, r: usize) -> String {
+        let legs = |[e, n, w, s]: [u8; 4]| format!("e {e}, n {n}, w {w}, s {s}");
+        let shown = match &self.answer {
+            Answer::Solved(b) => Some(b.cell(c, r)),
+            _ => None,
+        };
+        match (self.cells[r * self.cols + c], shown) {
+            (Cell::Off, _) => format!("cell ({c}, {r}): hole"),
+            (Cell::Placed(Tile(t)), _) => format!("cell ({c}, {r}): hand-placed tile {}", legs(t)),
+            (Cell::Free, Some(Cell::Placed(Tile(t)))) => format!("cell ({c}, {r}): tiled {}", legs(t)),
+            (Cell::Free, _) => format!("cell ({c}, {r}): to tile"),
         }
     }
 }

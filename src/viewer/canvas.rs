@@ -107,10 +107,10 @@ impl Camera {
         self.center += before - after;
     }
 
-    /// Wheel and pinch zoom, drag to pan.
-    pub fn handle(&mut self, ui: &Ui, response: &Response, rect: Rect) -> bool {
+    /// Wheel and pinch zoom about the pointer; a drag pans when `pan` says it is one.
+    pub fn handle(&mut self, ui: &Ui, response: &Response, rect: Rect, pan: bool) -> bool {
         let before = *self;
-        if response.dragged() {
+        if pan {
             self.center -= response.drag_delta() / self.zoom;
         }
         if response.hovered() {
