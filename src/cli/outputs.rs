@@ -6,14 +6,10 @@ use std::time::Duration;
 
 use super::choices::DeviceArg;
 use super::stages::{format_times, stage};
-use wangfab::export::{Staged, render_cells, write_error_map, write_placement_map};
+use wangfab::export::{Staged, default_px, render_cells, write_error_map, write_placement_map};
 use wangfab::gpu::write_halftone_on;
 use wangfab::plan::Plan;
 
-/// Default pixels per cell of the halftone.
-pub const DEFAULT_PX: usize = 32;
-/// Without an explicit `--px`, the halftone is kept to at most this many pixels a side.
-const AUTO_MAX_SIDE: usize = 16384;
 pub const MAX_PX: usize = 1024;
 
 /// Checks `--px` before any work is done.
@@ -27,7 +23,7 @@ pub fn check_px(px: Option<usize>) -> anyhow::Result<()> {
 /// `--px` (checked by [`check_px`]), or the default lowered so that large walls stay a
 /// manageable picture.
 pub fn pixels_per_cell(px: Option<usize>, plan: &Plan) -> usize {
-    px.unwrap_or_else(|| (AUTO_MAX_SIDE / plan.grid.cols.max(plan.grid.rows)).clamp(1, DEFAULT_PX))
+    px.unwrap_or_else(|| default_px(plan.grid.cols, plan.grid.rows))
 }
 
 /// Stages every output of `plan` in `out` (created on commit if needed).

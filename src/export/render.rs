@@ -80,6 +80,16 @@ pub fn render_cells(plan: &Plan) -> Result<CellTiles, Invalid> {
     Ok(CellTiles { cols, rows, geometries, cells })
 }
 
+/// Pixels per cell of a halftone drawn without a size asked for: 32, fewer when the wall would be
+/// more than [`AUTO_MAX_SIDE`] pixels a side.
+pub const DEFAULT_PX: usize = 32;
+pub const AUTO_MAX_SIDE: usize = 16384;
+
+/// The halftone's pixels per cell for a `cols x rows` wall when none is asked for.
+pub fn default_px(cols: usize, rows: usize) -> usize {
+    (AUTO_MAX_SIDE / cols.max(rows).max(1)).clamp(1, DEFAULT_PX)
+}
+
 /// Bytes of one packed 1-bit line of the halftone (black = 0, white = 1, most significant bit
 /// first, as PNG stores it).
 pub fn line_bytes(tiles: &CellTiles, px: usize) -> usize {

@@ -556,10 +556,10 @@ impl Viewer {
             if ui.button("Fit").on_hover_text("the whole wall (F)").clicked() {
                 self.canvas.refit();
             }
-            let hundred = format!("the halftone at {ACTUAL_PX} pixels per cell, as halftone.png (1)");
+            let px = self.actual_px();
+            let hundred = format!("the halftone at {px} pixels per cell, as Export writes halftone.png (1)");
             if ui.button("100%").on_hover_text(hundred).clicked() {
-                self.canvas.camera.zoom = ACTUAL_PX as f32 / ui.pixels_per_point();
-                self.canvas.moved = true;
+                self.canvas.show_actual(px, ui.pixels_per_point());
             }
             ui.label(self.canvas.zoom_readout(ui.pixels_per_point())).on_hover_text("+ and - zoom by a level");
         });
@@ -672,10 +672,12 @@ fn legend(ui: &mut Ui, view: View) {
     });
 }
 
-/// Pixels per cell of "100%": the halftone as `halftone.png` has it by default.
-const ACTUAL_PX: usize = 32;
-
 impl Viewer {
+    /// Pixels per cell of "100%": those of the `halftone.png` that Export writes of the scene.
+    fn actual_px(&self) -> usize {
+        self.scene.as_ref().map_or(crate::export::default_px(1, 1), |s| crate::export::default_px(s.cols(), s.rows()))
+    }
+
     /// Drags the split divider when a drag starts within a few points of it; true while it does
     /// (the camera does not pan then).
     fn drag_split(&mut self, ui: &Ui, response: &egui::Response, rect: Rect) -> bool {
@@ -717,8 +719,7 @@ impl Viewer {
             self.canvas.refit();
         }
         if actual {
-            self.canvas.camera.zoom = ACTUAL_PX as f32 / ppp;
-            self.canvas.moved = true;
+            self.canvas.show_actual(self.actual_px(), ppp);
         }
         if zoom_in || zoom_out {
             self.canvas.step_zoom(pane, zoom_in, ppp);

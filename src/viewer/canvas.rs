@@ -328,6 +328,12 @@ impl Canvas {
         if z >= 1.0 - 1e-3 { format!("{:.0} px per cell", z) } else { format!("{:.0} cells per px", 1.0 / z) }
     }
 
+    /// `px` physical pixels per cell: the halftone as a PNG of that resolution shows it ("100%").
+    pub fn show_actual(&mut self, px: usize, ppp: f32) {
+        self.camera.zoom = px as f32 / ppp;
+        self.moved = true;
+    }
+
     /// One zoom level in (`up`) or out about the centre of `rect`.
     pub fn step_zoom(&mut self, rect: Rect, up: bool, ppp: f32) {
         self.camera.zoom_about(rect, rect.center(), if up { 1.0001 } else { 0.9999 }, ppp);

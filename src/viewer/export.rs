@@ -9,19 +9,14 @@ use egui::ColorImage;
 use super::pipeline::Scene;
 use crate::Error;
 use crate::brick::Board;
-use crate::export::{Staged, write_error_map, write_halftone, write_placement_map};
-
-/// Halftone pixels per cell: 32, fewer when the wall would exceed 16384 pixels a side.
-fn halftone_px(scene: &Scene) -> usize {
-    (16384 / scene.cols().max(scene.rows())).clamp(1, 32)
-}
+use crate::export::{Staged, default_px, write_error_map, write_halftone, write_placement_map};
 
 /// Writes plan.json, halftone.png, placement.png and error.png into `dir`; returns what was written.
 pub fn write_plan_files(scene: &Scene, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     let mut staged = Staged::new();
     let files = ["plan.json", "halftone.png", "placement.png", "error.png"].map(|f| dir.join(f));
     staged.write(&files[0], scene.plan.to_json().as_bytes())?;
-    write_halftone(&scene.tiles, halftone_px(scene), &files[1], &mut staged)?;
+    write_halftone(&scene.tiles, default_px(scene.cols(), scene.rows()), &files[1], &mut staged)?;
     write_placement_map(&scene.plan, &files[2], &mut staged)?;
     write_error_map(&scene.plan, &files[3], &mut staged)?;
     staged.commit()?;
