@@ -69,10 +69,7 @@ impl Copier {
             gpu.dispatch(&mut encoder, &self.pipeline, &self.bind, self.groups);
         }
         gpu.queue.submit([encoder.finish()]);
-        gpu.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map(|_| ())
-            .map_err(|e| GpuError::Readback { adapter: gpu.info.name.clone(), why: e.to_string() })
+        gpu.wait()
     }
 }
 

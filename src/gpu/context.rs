@@ -245,7 +245,7 @@ impl GpuContext {
         readback.map_async(wgpu::MapMode::Read, ..bytes, move |r| {
             let _ = tx.send(r);
         });
-        self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| self.fail(e))?;
+        self.wait()?;
         rx.recv().map_err(|e| self.fail(e))?.map_err(|e| self.fail(e))?;
         let out = {
             let view = readback.get_mapped_range(..bytes).map_err(|e| self.fail(e))?;
@@ -253,6 +253,11 @@ impl GpuContext {
         };
         readback.unmap();
         Ok(out)
+    }
+
+    /// Waits until the device has finished all work submitted.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ()).map_err(|e| self.fail(e))
     }
 
     fn fail(&self, e: impl std::fmt::Display) -> GpuError {
