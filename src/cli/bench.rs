@@ -5,13 +5,14 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Arc;
 use std::time::Instant;
 
+use super::choices::DeviceArg;
+use super::device::place;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use wangfab::export::Staged;
-use wangfab::gpu::{CpuReason, DeviceChoice, GpuContext, Place, copy_bandwidth};
+use wangfab::gpu::{CpuReason, Place, copy_bandwidth};
 use wangfab::workloads::{SET_VERSION, Scope, Task, Timing, host_copy_bandwidth, measure, prepare, workloads};
 
 /// Where the workloads run (`--device`).
@@ -113,18 +114,18 @@ fn cpu_model() -> String {
         .unwrap_or_else(|| std::env::consts::ARCH.to_string())
 }
 
-/// The places `device` asks for, and why there is no GPU among them when there is none.
+/// The places `device` asks for (on the process's one GPU context), and why there is no GPU
+/// among them when there is none.
 fn places(device: BenchDevice) -> anyhow::Result<(Vec<Place>, Option<String>)> {
-    let open = || GpuContext::request().map(Arc::new);
     let cpu = Place::Cpu(CpuReason::Chosen);
     Ok(match device {
         BenchDevice::Cpu => (vec![cpu], Some("--device cpu".into())),
-        BenchDevice::Gpu => (vec![Place::choose(DeviceChoice::Gpu, open)?], None),
-        BenchDevice::Auto => match Place::choose(DeviceChoice::Auto, open)? {
+        BenchDevice::Gpu => (vec![place(DeviceArg::Gpu)?], None),
+        BenchDevice::Auto => match place(DeviceArg::Auto)? {
             Place::Cpu(why) => (vec![Place::Cpu(why.clone())], Some(why.to_string())),
             gpu => (vec![gpu], None),
         },
-        BenchDevice::All => match Place::choose(DeviceChoice::Gpu, open) {
+        BenchDevice::All => match place(DeviceArg::Gpu) {
             Ok(gpu) => (vec![cpu, gpu], None),
             Err(e) => (vec![cpu], Some(e.to_string())),
         },
@@ -242,21 +243,18 @@ fn run_one(task: &Task, place: &Place, scratch: &Path, machine: &Machine, bar: &
         return Ok(row);
     }
     let mut prepared = prepare(task, place, scratch)?;
-    let mut runs = 1 + RUNS;
+    let start = bar.position();
     let timing = measure(
         &mut prepared,
-        |first| {
-            let plan = match first {
-                s if s > VERY_LONG_RUN_S => (true, 1),
-                s if s > LONG_RUN_S => (true, RUNS - 1),
-                _ => (false, RUNS),
-            };
-            runs = 1 + plan.1;
-            plan
+        |first| match first {
+            s if s > VERY_LONG_RUN_S => (true, 1),
+            s if s > LONG_RUN_S => (true, RUNS - 1),
+            _ => (false, RUNS),
         },
         &mut || bar.inc(1),
     )?;
-    bar.inc((1 + RUNS - runs) as u64);
+    // The bar counts 1 + RUNS runs a workload, however many it took.
+    bar.set_position(start + 1 + RUNS as u64);
     let digest =
         prepared.verify().map_err(|why| anyhow::anyhow!("{} on {}: wrong result: {why}", task.name(), row.device))?;
     let work = prepared.work();

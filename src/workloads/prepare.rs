@@ -116,8 +116,9 @@ pub fn prepare(task: &Task, place: &Place, scratch: &Path) -> Result<Prepared, E
     let work = task.work();
     Ok(match *task {
         Task::Matching { side, k, candidates } => {
-            let map = inputs::quantised_map(side * k, SEED);
-            let cands = inputs::candidates(k, candidates, SEED + 1);
+            // Shared by the run and the check, not copied: a 16384^2 map is 512 MiB.
+            let map = Rc::new(inputs::quantised_map(side * k, SEED));
+            let cands = Rc::new(inputs::candidates(k, candidates, SEED + 1));
             let params = ScoreParams::default();
             let gpu = match place {
                 Place::Gpu(gpu) => Some(GpuScorer::new(gpu.clone())),
