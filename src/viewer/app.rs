@@ -564,7 +564,7 @@ impl Viewer {
             ui.label(self.canvas.zoom_readout(ui.pixels_per_point())).on_hover_text("+ and - zoom by a level");
         });
         if self.scene.is_some() {
-            legend(ui, if self.layout == Layout::Single { self.view } else { View::Target });
+            super::views::legend(ui, if self.layout == Layout::Single { self.view } else { View::Target });
         }
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
@@ -634,42 +634,6 @@ impl Viewer {
         }
         self.hover = hovered.map(|(c, r)| describe(&scene, c, r));
     }
-}
-
-/// The key of `view`, a row below the view buttons: what black, grey and each colour mean.
-fn legend(ui: &mut Ui, view: View) {
-    let swatch = |ui: &mut Ui, colour: Color32, text: &str| {
-        let (r, _) = ui.allocate_exact_size(egui::vec2(12.0, 12.0), Sense::hover());
-        ui.painter().rect_filled(r, 2.0, colour);
-        ui.label(text);
-    };
-    let grey = |d: f32| super::raster::white(d);
-    ui.horizontal(|ui| match view {
-        View::Halftone => {
-            swatch(ui, Color32::BLACK, "structure");
-            swatch(ui, Color32::WHITE, "open");
-            ui.label("(zoomed out, a pixel's grey is the black fraction under it)");
-        }
-        View::Target => {
-            for d in [0.0, 0.25, 0.5, 0.75, 1.0] {
-                swatch(ui, grey(d), &format!("{d}"));
-            }
-            ui.label("target density, as a halftone of it looks from afar");
-        }
-        View::Placement => {
-            for k in [4usize, 2, 1] {
-                let [r, g, b] = crate::export::size_colour(k);
-                swatch(ui, Color32::from_rgb(r, g, b), &format!("{k}x{k} piece"));
-            }
-        }
-        View::Error => {
-            for e in [0.0, 0.08, 0.16, 0.25] {
-                let [r, g, b] = crate::export::heat(e);
-                swatch(ui, Color32::from_rgb(r, g, b), &format!("{:.0}%", 100.0 * e));
-            }
-            ui.label(format!("|target - density|, {:.0}% and more hottest", 100.0 * crate::export::ERROR_SCALE));
-        }
-    });
 }
 
 impl Viewer {

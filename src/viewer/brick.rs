@@ -4,7 +4,7 @@
 //! changes) and solved live after every stroke; when no tiling exists, the solver's message and
 //! the conflicting cell, highlighted; when the board breaks a rule, the cells that break it.
 
-use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Ui, vec2};
+use egui::{Color32, Pos2, Rect, Sense, Stroke, StrokeKind, Ui};
 
 use super::canvas::Camera;
 
@@ -401,9 +401,7 @@ impl BrickEditor {
         ui.horizontal_wrapped(|ui| {
             ui.label("leg colours");
             for c in 0..self.colors {
-                let (r, _) = ui.allocate_exact_size(vec2(12.0, 12.0), Sense::hover());
-                ui.painter().rect_filled(r, 2.0, PALETTE[c % PALETTE.len()]);
-                ui.label(c.to_string());
+                super::views::swatch(ui, PALETTE[c % PALETTE.len()], &c.to_string());
             }
         });
         ui.label(self.status());
