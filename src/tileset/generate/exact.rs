@@ -9,13 +9,14 @@
 
 use super::Problem;
 
-/// Least-sum colouring with every cell error <= `m`, or `None` when no colouring fits.
-fn bounded_dp(p: &Problem, err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
-    let (k, n) = (p.k, p.n);
+/// Least-sum colouring of a k x k tile with `n` colours and sides `sides` (north, east, south,
+/// west) with every cell cost `err[cell][tuple index]` at most `m`, or `None` when no colouring
+/// fits. Exact: a shortest path over the frontier states (see the module docs).
+pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
     let states = n.pow(k as u32 + 1);
     let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
     let digit = |s: usize, d: usize| (s / pow[d]) % n;
-    let [north, east, south, west] = p.sides.map(|c| c as usize);
+    let [north, east, south, west] = sides.map(|c| c as usize);
     let start = (0..k).map(|d| north * pow[d]).sum::<usize>() + west * pow[k];
     let mut dp = vec![u64::MAX; states];
     dp[start] = 0;
@@ -169,12 +170,12 @@ fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     let mut thresholds: Vec<u32> = err.iter().flatten().copied().collect();
     thresholds.sort_unstable();
     thresholds.dedup();
-    let (free_sum, free_cells) = bounded_dp(p, &err, u32::MAX).expect("every side tuple has a tiling");
+    let (free_sum, free_cells) = bounded_dp(p.k, p.n, p.sides, &err, u32::MAX).expect("every side tuple has a tiling");
     // The smallest feasible threshold, by bisection (feasibility only grows with m).
     let (mut lo, mut hi) = (0, thresholds.len() - 1);
     while lo < hi {
         let mid = (lo + hi) / 2;
-        if bounded_dp(p, &err, thresholds[mid]).is_some() { hi = mid } else { lo = mid + 1 }
+        if bounded_dp(p.k, p.n, p.sides, &err, thresholds[mid]).is_some() { hi = mid } else { lo = mid + 1 }
     }
     let max_of = |cells: &[[u8; 4]]| (0..cells.len()).map(|c| err[c][p.index(cells[c])]).max().unwrap_or(0);
     let mut best = avg_max(p, free_sum, max_of(&free_cells));
@@ -183,7 +184,7 @@ fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
         if avg_max(p, free_sum, m) >= best {
             break;
         }
-        if let Some((sum, cells)) = bounded_dp(p, &err, m) {
+        if let Some((sum, cells)) = bounded_dp(p.k, p.n, p.sides, &err, m) {
             let score = avg_max(p, sum, max_of(&cells));
             best = best.min(score);
             found.push((score, cells));

@@ -161,3 +161,11 @@ pub fn is_consistent(cells: &[[u8; 4]], k: usize, sides: [u8; 4]) -> bool {
         })
     })
 }
+
+/// The internal colouring of a k x k tile with `n` colours and sides `sides` (north, east, south,
+/// west) that minimises a sum of per-cell costs, `cost[cell][tuple index]` (row-major cells,
+/// tuple index as [`crate::tileset::BoundaryClasses::index`]): exact, by the exact generator's
+/// dynamic programme over the cells. Any costs, e.g. a cell error summed over many patches.
+pub fn least_cost_colouring(k: usize, n: usize, sides: [u8; 4], cost: &[Vec<u32>]) -> Vec<[u8; 4]> {
+    exact::bounded_dp(k, n, sides, cost, u32::MAX).expect("every side tuple has a colouring").1
+}

@@ -20,6 +20,7 @@ mod block;
 mod cells;
 mod engine;
 mod pieces;
+mod refit;
 mod search;
 mod select;
 mod state;

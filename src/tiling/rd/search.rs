@@ -4,6 +4,7 @@
 use super::cells::Padded;
 use super::engine::{Allowed, Engine, dynamic_tiles};
 use super::least_pieces;
+use super::refit::refit;
 use super::select;
 use super::state::State;
 use crate::Error;
@@ -27,6 +28,10 @@ const REFINE_STEPS: usize = 6;
 const DYNAMIC_ROUNDS: usize = 3;
 /// Lower prices tried from the found tiling to spend what is left of a piece budget.
 const POLISH: [f64; 6] = [0.98, 0.96, 0.93, 0.9, 0.86, 0.8];
+/// Rounds of refitting the combined tiles to their pieces at most (see [`super::refit`]).
+const REFIT_ROUNDS: usize = 4;
+/// Stop refitting once a round lowers the objective by less than this fraction of it.
+const REFIT_GAIN: f64 = 1e-3;
 /// Steps of the psi search for the warm start (psi within 0.01).
 const WARM_STEPS: usize = 14;
 
@@ -105,6 +110,7 @@ pub fn tile_rd(
             base.descend(&mut s, l);
             let (engine, s, dynamic) = search.with_dynamic(base, s, l);
             let (engine, s, mu) = search.within_types(engine, s, l);
+            let (engine, s) = search.refitted(engine, s, l, &|_: &Engine, _: &State| true);
             (engine, s, l, mu, dynamic)
         }
         Aim::Pieces(p) => {
@@ -112,6 +118,7 @@ pub fn tile_rd(
             let (engine, s, l, mu, dynamic) =
                 search.budgeted(base, &start, &fits, Direction::Down).ok_or_else(|| search.missed_pieces(p, p_min))?;
             let (l, s) = search.polish(&engine, (l, s), &fits);
+            let (engine, s) = search.refitted(engine, s, l, &fits);
             (engine, s, l, mu, dynamic)
         }
         Aim::Error(bound) => {
@@ -218,7 +225,8 @@ impl Search<'_> {
     ) -> Option<(Engine<'p>, State, f32, Option<f64>, usize)> {
         let (l1, s1) = self.bisect(&base, start, fits, direction, (LAMBDA_MIN, LAMBDA_MAX), STEPS)?;
         let (engine, s, dynamic) = self.with_dynamic(base, s1, l1);
-        let (engine, _, mu) = self.within_types(engine, s, l1);
+        let (engine, s, mu) = self.within_types(engine, s, l1);
+        let (engine, _) = self.refitted(engine, s, l1, fits);
         let l1 = l1 as f64;
         let near = ((l1 / 4.0).max(LAMBDA_MIN), (l1 * 4.0).min(LAMBDA_MAX));
         let far = match direction {
@@ -251,6 +259,41 @@ impl Search<'_> {
             }
         }
         (best.0, best.2)
+    }
+
+    /// Lloyd rounds ([`super::refit`]): the combined tiles in use refitted to their pieces, then a
+    /// descent that reassigns the pieces, kept when it still meets the aim `fits` (else the
+    /// refitted tiles alone, which lower the error with the same pieces); until a round stops
+    /// paying.
+    fn refitted<'p>(
+        &self,
+        mut engine: Engine<'p>,
+        mut s: State,
+        lambda: f32,
+        fits: &dyn Fn(&Engine, &State) -> bool,
+    ) -> (Engine<'p>, State) {
+        for _ in 0..REFIT_ROUNDS {
+            let fitted = refit(&engine, &s);
+            if fitted.is_empty() {
+                break;
+            }
+            let before = engine.objective(&s, lambda);
+            let (pad, allowed) = (engine.pad, engine.allowed.clone());
+            let mut set = engine.set;
+            for (i, tile) in fitted {
+                set.combined[i] = tile;
+            }
+            engine = Engine::new(set, pad, allowed, &self.opts.sizes);
+            let mut next = s.clone();
+            engine.descend(&mut next, lambda);
+            if fits(&engine, &next) {
+                s = next;
+            }
+            if before - engine.objective(&s, lambda) <= REFIT_GAIN * before {
+                break;
+            }
+        }
+        (engine, s)
     }
 
     /// The objective's error of a state (the perceived error needs its plan).

@@ -1,0 +1,129 @@
+//! Lloyd steps on the combined types: with the pieces held, every combined tile in use gets the
+//! interior (internal edge colours and cell variants) that minimises the cell error summed over
+//! all the superpixels it is laid on, its sides kept, so every piece still fits its neighbours.
+//!
+//! A type is a k-medians centre of the patches it covers, restricted to what RES cells can
+//! realise: per cell and edge tuple the best variant is the one nearest the median of the targets
+//! (computed exactly from sorted targets), and the colouring is the exact least-sum colouring of
+//! the tile ([`least_cost_colouring`]). The dynamic tiles of section 5.2 are generated for one
+//! cluster's mean patch under Eq. 1 before the tiling assigns pieces to them; refitting them to
+//! what they were assigned lowers the error at no cost in pieces or types, and the next descent
+//! reassigns the pieces to the refitted tiles (the two steps of Lloyd's algorithm).
+
+use super::engine::Engine;
+use super::state::State;
+use crate::tile::rotate_square;
+use crate::tileset::generate::{Generated, least_cost_colouring};
+use crate::tileset::{CombinedTile, Origin};
+
+/// Fixed-point scale of the summed costs handed to the colouring (at most this many levels per
+/// unit of error, fewer for tiles laid very often so that a cell's cost fits in 32 bits).
+const SCALE: f64 = 1e6;
+
+/// The tiles of `engine.set.combined` that a refit improves, by index: each fitted to the pieces
+/// of `s` laid with it. Tiles of the RCS become dynamic (image-specific) tiles with a new id.
+/// Only tiles whose summed error falls are returned; the rest stay as they are.
+pub fn refit(engine: &Engine, s: &State) -> Vec<(usize, CombinedTile)> {
+    let set = &engine.set;
+    let pad = engine.pad;
+    let n = set.colors();
+    let tuples = n.pow(4);
+    // The targets under each canonical cell of each tile, over every piece laid with it.
+    let mut members: Vec<Vec<Vec<f32>>> = set.combined.iter().map(|t| vec![Vec::new(); t.k * t.k]).collect();
+    for p in s.pieces.iter().flatten() {
+        let k = p.k;
+        let canonical = rotate_square(&(0..k * k).collect::<Vec<usize>>(), k, p.rotation);
+        for (laid, &c) in canonical.iter().enumerate() {
+            let (i, j) = (laid / k, laid % k);
+            members[p.tile][c].push(pad.target[(p.y + i) * pad.cols + p.x + j]);
+        }
+    }
+    let mut taken: std::collections::HashSet<String> = set.combined.iter().map(|t| t.id.clone()).collect();
+    let mut out = Vec::new();
+    for (index, (tile, cells)) in set.combined.iter().zip(&members).enumerate() {
+        let laid = cells[0].len();
+        if laid == 0 {
+            continue;
+        }
+        // cost[cell][tuple] = (summed error, best variant).
+        let cost: Vec<Vec<(f64, u8)>> = cells
+            .iter()
+            .map(|targets| {
+                let summed = Summed::new(targets);
+                (0..tuples)
+                    .map(|t| {
+                        let densities = set.tuple_densities(t);
+                        (0..densities.len())
+                            .map(|v| (summed.at(densities[v]), v as u8))
+                            .fold((f64::INFINITY, 0), |b, c| if c.0 < b.0 { c } else { b })
+                    })
+                    .collect()
+            })
+            .collect();
+        let index_of = |t: [u8; 4]| set.classes.index(t);
+        let old: f64 = tile
+            .cells
+            .iter()
+            .zip(&tile.variants)
+            .enumerate()
+            .map(|(c, (&t, &v))| summed_at(set, &cells[c], index_of(t), v))
+            .sum();
+        let scale = SCALE.min(u32::MAX as f64 / 2.0 / laid as f64);
+        let quantised: Vec<Vec<u32>> =
+            cost.iter().map(|row| row.iter().map(|&(e, _)| (e * scale).round() as u32).collect()).collect();
+        let colouring = least_cost_colouring(tile.k, n, tile.sides, &quantised);
+        let variants: Vec<u8> = colouring.iter().enumerate().map(|(c, &t)| cost[c][index_of(t)].1).collect();
+        let new: f64 = colouring.iter().enumerate().map(|(c, &t)| cost[c][index_of(t)].0).sum();
+        let unchanged = colouring == tile.cells && variants == tile.variants;
+        if unchanged || new >= old - 1e-9 * old.max(1.0) {
+            continue;
+        }
+        let id = match tile.origin {
+            Origin::Dynamic => tile.id.clone(),
+            Origin::Rcs => {
+                let id = (0..).map(|i| format!("dyn{}-{i:02}", tile.k)).find(|id| !taken.contains(id)).expect("an id");
+                taken.insert(id.clone());
+                id
+            }
+        };
+        let patch: Vec<f64> =
+            cells.iter().map(|t| (t.iter().map(|&d| d as f64).sum::<f64>() / laid as f64).clamp(0.0, 1.0)).collect();
+        let error = new / (laid * tile.k * tile.k) as f64;
+        let generated = Generated { cells: colouring, variants, error };
+        out.push((index, CombinedTile::new(set, id, Origin::Dynamic, tile.sides, patch, generated)));
+    }
+    out
+}
+
+/// The summed error of variant `v` of tuple `t` over `targets`.
+fn summed_at(set: &crate::tileset::TileSet, targets: &[f32], t: usize, v: u8) -> f64 {
+    let d = set.tuple_densities(t)[v as usize];
+    targets.iter().map(|&x| (x as f64 - d).abs()).sum()
+}
+
+/// Sum of |target - d| over a cell's targets for any d, from the sorted targets' prefix sums.
+struct Summed {
+    sorted: Vec<f64>,
+    prefix: Vec<f64>,
+}
+
+impl Summed {
+    fn new(targets: &[f32]) -> Self {
+        let mut sorted: Vec<f64> = targets.iter().map(|&t| t as f64).collect();
+        sorted.sort_by(f64::total_cmp);
+        let prefix = std::iter::once(0.0)
+            .chain(sorted.iter().scan(0.0, |acc, &t| {
+                *acc += t;
+                Some(*acc)
+            }))
+            .collect();
+        Summed { sorted, prefix }
+    }
+
+    fn at(&self, d: f64) -> f64 {
+        let below = self.sorted.partition_point(|&t| t < d);
+        let total = self.prefix[self.sorted.len()];
+        let low = self.prefix[below];
+        (d * below as f64 - low) + (total - low - d * (self.sorted.len() - below) as f64)
+    }
+}
