@@ -36,7 +36,8 @@ pub struct CombinedTile {
     /// Density of every cell (its elementary tile's), row-major.
     pub density: Vec<f64>,
     pub origin: Origin,
-    /// The density patch it was generated for and its Eq. 1 error against it.
+    /// The density patch it was generated for and its Eq. 1 error against it (for a tile refitted
+    /// to the pieces laid with it, the mean of their patches and the mean cell error over them).
     pub patch: Vec<f64>,
     pub error: f64,
 }

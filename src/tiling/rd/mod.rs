@@ -11,7 +11,9 @@
 //! subproblem, so the objective never rises.
 //!
 //! Dynamic tiles (section 5.2) are generated for the blocks and quadrants the tiling leaves to
-//! smaller pieces, clustered as in the psi pipeline; a type budget is met by keeping the types
+//! smaller pieces, clustered as in the psi pipeline; the combined tiles in use are then refitted
+//! to the pieces laid with them (`refit`: Lloyd steps, exact per tile), alternating with the
+//! descent; a type budget is met by keeping the types
 //! worth most (`select`); piece budgets and error bounds are met by searching lambda
 //! (`search`). The paper's psi pipeline stays available for comparison
 //! ([`crate::tiling::tile_multiscale`]).

@@ -127,3 +127,93 @@ impl Summed {
         (d * below as f64 - low) + (total - low - d * (self.sorted.len() - below) as f64)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::density::DensityMap;
+    use crate::tileset::generate::Generator;
+    use crate::tileset::{TileSet, TileSetParams};
+    use crate::tiling::rd::cells::Padded;
+    use crate::tiling::rd::engine::Allowed;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Every consistent interior of a 2 x 2 tile with sides `sides` (4 internal edges) and every
+    /// variant of each cell: the least summed |target - density| over `targets[cell]`.
+    fn brute_force(set: &TileSet, sides: [u8; 4], targets: &[Vec<f32>]) -> f64 {
+        let n = set.colors() as u8;
+        let v = set.variants();
+        let mut best = f64::INFINITY;
+        for code in 0..(n as usize).pow(4) {
+            let e: Vec<u8> = (0..4).map(|d| ((code / (n as usize).pow(d)) % n as usize) as u8).collect();
+            // Internal edges: e0 between cells 0|1, e1 between 2|3, e2 between 0/2, e3 between 1/3.
+            let cells = [
+                [sides[0], e[0], e[2], sides[3]],
+                [sides[0], sides[1], e[3], e[0]],
+                [e[2], e[1], sides[2], sides[3]],
+                [e[3], sides[1], sides[2], e[1]],
+            ];
+            let total: f64 = cells
+                .iter()
+                .enumerate()
+                .map(|(c, &t)| {
+                    let d = set.tuple_densities(set.classes.index(t));
+                    (0..v)
+                        .map(|v| targets[c].iter().map(|&x| (x as f64 - d[v]).abs()).sum::<f64>())
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .sum();
+            best = best.min(total);
+        }
+        best
+    }
+
+    /// On random 8 x 8 maps tiled in 2 x 2 pieces, each refitted tile reaches the brute-force
+    /// least summed error over the pieces laid with it, below its error before; tiles left out
+    /// were already optimal.
+    #[test]
+    fn refit_is_the_exact_optimum_for_the_pieces_held() {
+        let mut set = TileSet::build(TileSetParams { variants: 2, ..Default::default() }).unwrap();
+        set.add_rcs(&[2], Generator::Exact, 0);
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let mut refitted = 0;
+        for _ in 0..6 {
+            let density: Vec<f32> = (0..64).map(|_| rng.random::<f32>()).collect();
+            let map = DensityMap::new(8, 8, density);
+            let pad = Padded::new(&map, 2, None);
+            let engine = Engine::new(set.clone(), &pad, Allowed::all(&set), &[1, 2]);
+            let mut s = engine.best_uniform().expect("a uniform tiling");
+            engine.descend(&mut s, 0.05);
+            let fitted = refit(&engine, &s);
+            for i in 0..set.combined.len() {
+                let laid: Vec<_> = s.pieces.iter().flatten().filter(|p| p.tile == i).collect();
+                if laid.is_empty() {
+                    continue;
+                }
+                let mut targets = vec![Vec::new(); 4];
+                for p in &laid {
+                    let canonical = rotate_square(&[0, 1, 2, 3], 2, p.rotation);
+                    for (l, &c) in canonical.iter().enumerate() {
+                        targets[c].push(pad.target[(p.y + l / 2) * pad.cols + p.x + l % 2]);
+                    }
+                }
+                let summed = |t: &CombinedTile| -> f64 {
+                    (0..4).map(|c| targets[c].iter().map(|&x| (x as f64 - t.density[c]).abs()).sum::<f64>()).sum()
+                };
+                let best = brute_force(&set, set.combined[i].sides, &targets);
+                match fitted.iter().find(|(j, _)| *j == i) {
+                    Some((_, tile)) => {
+                        refitted += 1;
+                        tile.check(&set).unwrap();
+                        assert_eq!(tile.sides, set.combined[i].sides);
+                        assert!((summed(tile) - best).abs() < 1e-4, "tile {i}: {} vs {best}", summed(tile));
+                        assert!(summed(tile) < summed(&set.combined[i]));
+                    }
+                    None => assert!(summed(&set.combined[i]) <= best + 1e-4, "tile {i} left out but not optimal"),
+                }
+            }
+        }
+        assert!(refitted > 0, "some tile was refitted");
+    }
+}
