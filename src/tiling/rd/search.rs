@@ -123,9 +123,11 @@ pub fn tile_rd(
         }
         Aim::Error(bound) => {
             let fits = |e: &Engine, s: &State| search.error_of(e, s) <= bound;
-            search.budgeted(base, &start, &fits, Direction::Up).ok_or_else(|| {
+            let (engine, s, l, mu, dynamic) = search.budgeted(base, &start, &fits, Direction::Up).ok_or_else(|| {
                 Error::Budget(format!("no tiling found reaches error {bound}: the elementary tiles alone miss it"))
-            })?
+            })?;
+            let (engine, s) = search.refitted(engine, s, l, &fits);
+            (engine, s, l, mu, dynamic)
         }
     };
     let plan = engine.plan(&state, map, mapping, opts.objective, opts.sigma);
