@@ -19,21 +19,24 @@ use crate::tiling::{MultiScaleOptions, Objective, PsiTarget, Strategy, objective
 pub const LAMBDA_MIN: f64 = 1e-4;
 /// The largest: a piece costs more than any block's error, so every block takes its fewest pieces.
 pub const LAMBDA_MAX: f64 = 10.0;
-/// Bisection steps on log lambda (a factor of 1.01 over the whole range).
+/// Bisection steps on log lambda over the whole range (a factor of 1.01).
 const STEPS: usize = 10;
+/// Steps of the first search, over the whole range: lambda within a factor of 2, which the second
+/// search (within a factor of 4 of it) refines.
+const FIRST_STEPS: usize = 5;
 /// Steps of the second search, after dynamic tiles and the type budget changed the tiles, within
 /// a factor of 4 of the first search's lambda (a factor of 1.04).
 const REFINE_STEPS: usize = 6;
 /// Rounds of dynamic generation.
 const DYNAMIC_ROUNDS: usize = 3;
 /// Lower prices tried from the found tiling to spend what is left of a piece budget.
-const POLISH: [f64; 6] = [0.98, 0.96, 0.93, 0.9, 0.86, 0.8];
+const POLISH: [f64; 3] = [0.98, 0.96, 0.93];
 /// Rounds of refitting the combined tiles to their pieces at most (see [`super::refit`]).
 const REFIT_ROUNDS: usize = 4;
 /// Stop refitting once a round lowers the objective by less than this fraction of it.
 const REFIT_GAIN: f64 = 1e-3;
-/// Steps of the psi search for the warm start (psi within 0.01).
-const WARM_STEPS: usize = 14;
+/// Steps of the psi search for the warm start (psi within 0.005).
+const WARM_STEPS: usize = 7;
 
 /// What the tiling aims for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -225,7 +228,7 @@ impl Search<'_> {
         fits: &dyn Fn(&Engine, &State) -> bool,
         direction: Direction,
     ) -> Option<(Engine<'p>, State, f32, Option<f64>, usize)> {
-        let (l1, s1) = self.bisect(&base, start, fits, direction, (LAMBDA_MIN, LAMBDA_MAX), STEPS)?;
+        let (l1, s1) = self.bisect(&base, start, fits, direction, (LAMBDA_MIN, LAMBDA_MAX), FIRST_STEPS)?;
         let (engine, s, dynamic) = self.with_dynamic(base, s1, l1);
         let (engine, s, mu) = self.within_types(engine, s, l1);
         let (engine, _) = self.refitted(engine, s, l1, fits);
