@@ -87,25 +87,56 @@ impl State {
     /// One phase of block steps: every block in `blocks` is solved against the current state (they
     /// must be two blocks apart, so that none reads what another writes) and the results applied.
     /// Returns the blocks whose edges or pieces changed.
+    ///
+    /// The side a combined piece beyond the border turns to the block is free in the step, priced
+    /// by the change of that piece's best error with the new side (see [`Freed`]); a solution that
+    /// gives the side's unit edges more than one colour is replaced by the step with those held.
     pub fn block_phase(&mut self, t: &Tables, lambda: f32, blocks: &[usize]) -> Vec<usize> {
-        let solutions: Vec<(usize, BlockSolution, BlockSolution)> = blocks
+        let bs = t.pad.block;
+        let solutions: Vec<(usize, BlockSolution, BlockSolution, Vec<Freed>)> = blocks
             .par_iter()
             .map(|&b| {
                 let (h, v) = self.local_edges(t.pad, b);
-                let problem = self.problem(t, lambda, b);
                 let before = BlockSolution { cost: 0.0, pieces: Vec::new(), h: h.clone(), v: v.clone() };
-                (b, before, solve(&problem.as_problem(t, lambda), &h, &v))
+                let (problem, mut freed) = self.problem(t, lambda, b, true);
+                let mut after = solve(&problem.as_problem(t, lambda), &h, &v);
+                if !freed.iter().all(|f| f.holds(&after, bs)) {
+                    let (held, _) = self.problem(t, lambda, b, false);
+                    after = solve(&held.as_problem(t, lambda), &h, &v);
+                    freed.clear();
+                }
+                (b, before, after, freed)
             })
             .collect();
         let mut changed = Vec::new();
-        for (b, before, after) in solutions {
+        for (b, before, after, freed) in solutions {
             let pieces = self.place(t, b, &after);
             if after.h != before.h || after.v != before.v || pieces != self.pieces[b] {
                 changed.push(b);
             }
             self.apply(t.pad, b, &after, pieces);
+            for f in freed {
+                self.retile(t, f.block, f.index);
+            }
         }
         changed
+    }
+
+    /// Lays the best allowed tile for the sides the edges now give piece `index` of block `block`.
+    fn retile(&mut self, t: &Tables, block: usize, index: usize) {
+        let p = self.pieces[block][index];
+        let sides = tuple_index(t.colors, piece_sides(&self.edges, &p));
+        let table = if p.k == 4 { t.four } else { t.two }.expect("a piece comes from a table");
+        let c = table.candidate(t.pad, p.x / p.k, p.y / p.k, sides);
+        self.pieces[block][index] = Piece { tile: c.tile, rotation: c.rotation, ..p };
+    }
+
+    /// The piece of size `k` that covers cell (x, y), as (block, index in its list).
+    fn piece_at(&self, pad: &Padded, x: usize, y: usize) -> Option<(usize, usize)> {
+        let block = (y / pad.block) * (pad.cols / pad.block) + x / pad.block;
+        let index =
+            self.pieces[block].iter().position(|p| (p.x..p.x + p.k).contains(&x) && (p.y..p.y + p.k).contains(&y))?;
+        Some((block, index))
     }
 
     /// The block's edges in the local layout of [`BlockProblem`].
@@ -158,8 +189,9 @@ impl State {
     }
 
     /// Gathers block `b`'s subproblem: cell errors (+ lambda on real cells) and the unary costs
-    /// of its border edges from the cells beyond.
-    fn problem(&self, t: &Tables, lambda: f32, b: usize) -> OwnedProblem {
+    /// of its border edges from the cells beyond; with `free`, also the sides of the combined
+    /// pieces beyond that [`Freed`] allows (returned), else every combined piece's side is held.
+    fn problem(&self, t: &Tables, lambda: f32, b: usize, free: bool) -> (OwnedProblem, Vec<Freed>) {
         let pad = t.pad;
         let (bs, n) = (pad.block, t.colors);
         let nt = n.pow(4);
@@ -183,7 +215,37 @@ impl State {
                 self.border_unary(t, x0, y0, side, pos, slot);
             }
         }
-        OwnedProblem { cell, unary, x0, y0 }
+        let mut freed = Vec::new();
+        for side in (0..4).filter(|_| free) {
+            for pos in (0..bs).step_by(2) {
+                let Some((bx, by, their)) = beyond(pad, x0, y0, side, pos) else { continue };
+                let Some((block, index)) = self.piece_at(pad, bx, by) else { continue };
+                let p = self.pieces[block][index];
+                // A 4x4 piece is freed only across the north and west borders, so that of the
+                // two blocks of a phase beside it only one frees it; once, from its first edge.
+                let table = match p.k {
+                    2 => t.two,
+                    4 if side == 0 || side == 3 => t.four.filter(|_| pos == 0),
+                    _ => None,
+                };
+                let Some(table) = table else { continue };
+                let mut sides = piece_sides(&self.edges, &p);
+                let best = table.best(p.x / p.k, p.y / p.k);
+                let now = best[tuple_index(n, sides)];
+                if !now.is_finite() {
+                    continue;
+                }
+                for c in 0..n {
+                    sides[their] = c as u8;
+                    let share = (best[tuple_index(n, sides)] - now) / p.k as f32;
+                    for at in pos..pos + p.k {
+                        unary[(side * bs + at) * MAX_COLORS + c] = share;
+                    }
+                }
+                freed.push(Freed { side, pos, len: p.k, block, index });
+            }
+        }
+        (OwnedProblem { cell, unary, x0, y0 }, freed)
     }
 
     /// The unary cost of each colour on one border edge of the block at (x0, y0): the change of
@@ -191,16 +253,8 @@ impl State {
     /// the grid's border and beyond phantoms.
     fn border_unary(&self, t: &Tables, x0: usize, y0: usize, side: usize, pos: usize, out: &mut [f32]) {
         let pad = t.pad;
-        let bs = pad.block;
         let n = t.colors;
-        // The cell beyond, and which of its sides the edge is.
-        let beyond = match side {
-            0 => (y0 > 0).then(|| (x0 + pos, y0 - 1, 2)),
-            1 => (x0 + bs < pad.cols).then(|| (x0 + bs, y0 + pos, 3)),
-            2 => (y0 + bs < pad.rows).then(|| (x0 + pos, y0 + bs, 0)),
-            _ => (x0 > 0).then(|| (x0 - 1, y0 + pos, 1)),
-        };
-        let Some((bx, by, their)) = beyond else { return };
+        let Some((bx, by, their)) = beyond(pad, x0, y0, side, pos) else { return };
         if self.large[by * pad.cols + bx] {
             let current = self.edges.tuple(bx, by)[their];
             for (c, u) in out.iter_mut().enumerate().take(n) {
@@ -217,6 +271,57 @@ impl State {
             tuple[their] = c as u8;
             *u = t.cells.cost(target, tuple_index(n, tuple));
         }
+    }
+}
+
+/// The cell beyond border edge `pos` of side `side` (north, east, south, west) of the block at
+/// (x0, y0), and which of its sides that edge is; `None` at the grid's border.
+fn beyond(pad: &Padded, x0: usize, y0: usize, side: usize, pos: usize) -> Option<(usize, usize, usize)> {
+    let bs = pad.block;
+    match side {
+        0 => (y0 > 0).then(|| (x0 + pos, y0 - 1, 2)),
+        1 => (x0 + bs < pad.cols).then(|| (x0 + bs, y0 + pos, 3)),
+        2 => (y0 + bs < pad.rows).then(|| (x0 + pos, y0 + bs, 0)),
+        _ => (x0 > 0).then(|| (x0 - 1, y0 + pos, 1)),
+    }
+}
+
+/// The side colours (north, east, south, west) the edges give a combined piece.
+fn piece_sides(edges: &EdgeGrid, p: &Piece) -> [u8; 4] {
+    let cols = edges.cols;
+    [
+        edges.h[p.y * cols + p.x],
+        edges.v[p.y * (cols + 1) + p.x + p.k],
+        edges.h[(p.y + p.k) * cols + p.x],
+        edges.v[p.y * (cols + 1) + p.x],
+    ]
+}
+
+/// A combined piece beyond a block whose side towards the block is free in the block step: its
+/// k unit edges there, border edges `pos..pos + len` of `side`, each carry 1/k of the change of
+/// the piece's best error when that side takes a colour. Exact when they all take one colour (a
+/// solution that splits them is not used). A 2x2 piece borders only one of the blocks a phase
+/// solves (those lie two apart in both directions), and a 4x4 piece is freed only from the block
+/// east or south of it, so the phase's steps stay independent.
+struct Freed {
+    side: usize,
+    pos: usize,
+    len: usize,
+    /// The piece: block and index in its list.
+    block: usize,
+    index: usize,
+}
+
+impl Freed {
+    /// Whether the solution gives the piece's unit edges one colour.
+    fn holds(&self, s: &BlockSolution, bs: usize) -> bool {
+        let edge = |pos: usize| match self.side {
+            0 => s.h[pos],
+            1 => s.v[pos * (bs + 1) + bs],
+            2 => s.h[bs * bs + pos],
+            _ => s.v[pos * (bs + 1)],
+        };
+        (self.pos..self.pos + self.len).all(|at| edge(at) == edge(self.pos))
     }
 }
 
@@ -259,7 +364,7 @@ impl State {
     /// The optimum of block `b`'s subproblem against the current state, optionally without the
     /// combined tile `without` (the type budget's measure of what a tile is worth there).
     pub fn block_optimum(&self, t: &Tables, lambda: f32, b: usize, without: Option<usize>) -> f32 {
-        let owned = self.problem(t, lambda, b);
+        let (owned, _) = self.problem(t, lambda, b, false);
         let mut problem = owned.as_problem(t, lambda);
         let (h, v) = self.local_edges(t.pad, b);
         let Some(tile) = without else { return solve(&problem, &h, &v).cost };
@@ -279,5 +384,76 @@ impl State {
         }
         problem.whole = whole.as_deref();
         solve(&problem, &h, &v).cost
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::density::DensityMap;
+    use crate::tileset::generate::Generator;
+    use crate::tileset::{TileSet, TileSetParams, rotate};
+    use crate::tiling::rd::engine::{Allowed, Engine};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Every combined piece's unit edges carry one colour per side, those of its tile as laid.
+    fn assert_pieces_fit(engine: &Engine, s: &State) {
+        let cols = s.edges.cols;
+        for p in s.pieces.iter().flatten() {
+            let k = p.k;
+            let sides: [Vec<u8>; 4] = [
+                (0..k).map(|i| s.edges.h[p.y * cols + p.x + i]).collect(),
+                (0..k).map(|i| s.edges.v[(p.y + i) * (cols + 1) + p.x + k]).collect(),
+                (0..k).map(|i| s.edges.h[(p.y + k) * cols + p.x + i]).collect(),
+                (0..k).map(|i| s.edges.v[(p.y + i) * (cols + 1) + p.x]).collect(),
+            ];
+            for side in &sides {
+                assert!(side.iter().all(|&c| c == side[0]), "piece at ({}, {}) has a mixed side", p.x, p.y);
+            }
+            let laid = rotate(engine.set.combined[p.tile].sides, p.rotation);
+            assert_eq!(laid, [sides[0][0], sides[1][0], sides[2][0], sides[3][0]], "piece at ({}, {})", p.x, p.y);
+        }
+    }
+
+    /// Block phases with the sides of the pieces beyond freed never raise the objective and
+    /// always leave every piece fitting its edges, on random maps from tilings made at a high
+    /// price (many combined pieces whose sides the lower price wants changed).
+    #[test]
+    fn block_phases_never_raise_the_objective_and_keep_pieces_whole() {
+        let mut set = TileSet::build(TileSetParams::default()).unwrap();
+        set.add_rcs(&[4, 2], Generator::Exact, 0);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for case in 0..4 {
+            let (cols, rows) = (14 + case, 10 + 2 * case);
+            let density: Vec<f32> = (0..cols * rows)
+                .map(|i| {
+                    let smooth = 0.5 + 0.4 * ((i % cols) as f32 * 0.5).sin() * ((i / cols) as f32 * 0.4).cos();
+                    (0.8 * smooth + 0.2 * rng.random::<f32>()).clamp(0.0, 1.0)
+                })
+                .collect();
+            let map = DensityMap::new(cols, rows, density);
+            let pad = Padded::new(&map, 4, None);
+            let engine = Engine::new(set.clone(), &pad, Allowed::all(&set), &[1, 2, 4]);
+            let mut s = engine.best_uniform().unwrap();
+            engine.descend(&mut s, 2.0);
+            let t = engine.tables();
+            let across = pad.cols / pad.block;
+            let blocks = across * (pad.rows / pad.block);
+            for lambda in [0.2, 0.05, 0.01] {
+                for _ in 0..3 {
+                    for phase in 0..4 {
+                        let chosen: Vec<usize> = (0..blocks)
+                            .filter(|&b| (b % across) % 2 == phase % 2 && (b / across) % 2 == phase / 2)
+                            .collect();
+                        let before = engine.objective(&s, lambda);
+                        s.block_phase(&t, lambda, &chosen);
+                        let after = engine.objective(&s, lambda);
+                        assert!(after <= before + 1e-3, "case {case}, lambda {lambda}: {before} -> {after}");
+                        assert_pieces_fit(&engine, &s);
+                    }
+                }
+            }
+        }
     }
 }
