@@ -5,8 +5,9 @@
 //! largest tile size (4, or 2); within a block the tiling is a quadtree (one 4x4 piece, or four
 //! 2x2 quadrants each one 2x2 piece or four cells) with a tile per piece and a colour per unit
 //! edge. The block step (`block`) finds the exact optimum of one block given the rest, its
-//! border edges included (the cell beyond each border edge enters as a unary cost); blocks two
-//! apart are independent and solved in parallel, four phases a sweep, alternating with the edge
+//! border edges included (the cell beyond each border edge enters as a unary cost, and so does
+//! the combined piece beyond, retiled for the side it is given: `state`); blocks two apart are
+//! independent and solved in parallel, four phases a sweep, alternating with the edge
 //! optimiser's strip moves over the elementary cells (`engine`). Every move is exact for its
 //! subproblem, so the objective never rises.
 //!
