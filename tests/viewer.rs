@@ -36,6 +36,7 @@ fn main() -> ExitCode {
         ("brick_mode_reports_an_unsolvable_board_and_its_cell", brick_mode_reports_an_unsolvable_board_and_its_cell),
         ("painting_a_hole_makes_the_board_solvable", painting_a_hole_makes_the_board_solvable),
         ("a_bad_file_is_a_status_line_not_a_panic", a_bad_file_is_a_status_line_not_a_panic),
+        ("the_open_dialog_lists_enters_and_opens", the_open_dialog_lists_enters_and_opens),
         (
             "the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does",
             the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does,
@@ -259,6 +260,44 @@ fn a_bad_file_is_a_status_line_not_a_panic(_: &Arc<GpuContext>) {
     let mut h = harness(window, v);
     h.run();
     assert!(h.query_by_label_contains("broken.png").is_some());
+}
+
+/// Open lists a folder (folders, then the files the viewer opens; nothing else), enters a
+/// folder and goes back up, and a click on a file opens it and closes the dialog.
+fn the_open_dialog_lists_enters_and_opens(_: &Arc<GpuContext>) {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("walls");
+    std::fs::create_dir(&sub).unwrap();
+    std::fs::copy(SAMPLE, sub.join("coins.png")).unwrap();
+    std::fs::write(sub.join("notes.txt"), "not for the viewer").unwrap();
+    std::fs::write(dir.path().join("zebra.json"), "{}").unwrap();
+    let window = window();
+    let v = Viewer::new(on(&window));
+    let mut h = harness(window, v);
+    h.state_mut().browser.show_at(&dir.path().join("zebra.json"));
+    h.run();
+    assert!(h.query_by_label("walls/").is_some() && h.query_by_label("zebra.json").is_some());
+    let (folder, file) = (h.get_by_label("walls/").rect(), h.get_by_label("zebra.json").rect());
+    assert!(folder.min.y < file.min.y, "folders come first");
+    h.get_by_label("walls/").click();
+    h.run();
+    assert!(h.query_by_label("coins.png").is_some());
+    assert!(h.query_by_label("notes.txt").is_none(), "only files the viewer opens are listed");
+    h.get_by_label("Up").click();
+    h.run();
+    assert!(h.query_by_label("walls/").is_some());
+    h.get_by_label("walls/").click();
+    h.run();
+    h.get_by_label("coins.png").click();
+    settle(&mut h);
+    assert!(!h.state().browser.shown, "choosing a file closes the dialog");
+    assert!(h.state().scene.is_some(), "the file chosen is tiled and shown: {}", h.state().status);
+    assert!(h.query_by_label("Open a file").is_none());
+    // The top bar's button shows it again, at the folder of the file shown.
+    h.get_by_label("Open").click();
+    h.run();
+    assert!(h.state().browser.shown);
+    assert_eq!(h.state().browser.dir(), std::fs::canonicalize(&sub).unwrap());
 }
 
 /// Matching on the GPU runs on the device the window draws with, and the plan is the CPU's.

@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 use egui::{Color32, Rect, Sense, Ui, pos2};
 
 use super::brick::BrickEditor;
+use super::browse::Browser;
 use super::canvas::Canvas;
 use super::export::{write_board_files, write_cut_files, write_image, write_plan_files};
 use super::hover::describe;
@@ -85,6 +86,8 @@ pub struct Viewer {
     /// The file whose contents are shown.
     shown_path: Option<PathBuf>,
     recent: Recent,
+    /// The Open dialog.
+    pub browser: Browser,
     sweep: Sweep,
     /// The parameters the current sweep was run with (psi and aim aside).
     sweep_params: Option<Params>,
@@ -125,6 +128,7 @@ impl Viewer {
             path_field: String::new(),
             shown_path: None,
             recent: Recent::at(options.recent),
+            browser: Browser::new(),
             sweep: Sweep::default(),
             sweep_params: None,
             mode: Mode::Halftone,
@@ -304,6 +308,9 @@ impl Viewer {
         if let Some(p) = dropped.first() {
             self.open_path(p);
         }
+        if let Some(p) = self.browser.ui(&ctx) {
+            self.open_path(&p);
+        }
         self.save_screenshot();
 
         let top = egui::Panel::top("files").show(ui, |ui| self.top_bar(ui)).response.rect.height();
@@ -378,9 +385,17 @@ impl Viewer {
             let field =
                 ui.add(egui::TextEdit::singleline(&mut self.path_field).desired_width(160.0)).labelled_by(label.id);
             let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
-            if ui.button("Open").clicked() || enter {
+            if enter {
                 let p = PathBuf::from(self.path_field.trim());
                 self.open_path(&p);
+            }
+            if ui
+                .button("Open")
+                .on_hover_text("choose a file in a folder listing (Enter in the field opens the path typed)")
+                .clicked()
+            {
+                let near = PathBuf::from(self.path_field.trim());
+                self.browser.show_at(&near);
             }
             let mut chosen = None;
             egui::ComboBox::new("recent", "recent").selected_text("files").show_ui(ui, |ui| {

@@ -7,6 +7,7 @@
 
 pub mod app;
 pub mod brick;
+pub mod browse;
 pub mod cache;
 pub mod canvas;
 pub mod export;
