@@ -96,4 +96,7 @@ pub enum Error {
     /// The GPU path failed (no adapter, a device error, a request beyond its limits).
     #[error(transparent)]
     Gpu(#[from] gpu::GpuError),
+    /// The caller asked the tiling to stop (see [`tiling::Stop`]).
+    #[error("stopped before it finished")]
+    Stopped,
 }

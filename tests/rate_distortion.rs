@@ -208,3 +208,33 @@ fn the_sweep_front_never_rises_with_the_budgets() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(!stderr.contains("panicked"));
 }
+
+/// A tiling asked to stop (`MultiScaleOptions::stop`, the viewer's Cancel) returns
+/// `Error::Stopped` at the next step of its search: it asks a handful of times after the request,
+/// where the whole search asks dozens of times.
+#[test]
+fn a_stopped_search_ends_at_its_next_step() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use wangfab::tiling::Stop;
+    let set = set();
+    let map = image_map(&set, "coins.png", 32);
+    let counted = |from: usize| {
+        let asked = Arc::new(AtomicUsize::new(0));
+        let a = asked.clone();
+        let stop = Stop::when(move || a.fetch_add(1, Ordering::SeqCst) + 1 >= from);
+        (asked, MultiScaleOptions { stop, ..Default::default() })
+    };
+    let (asked, opts) = counted(usize::MAX);
+    let whole = tile_rd(&set, &map, linear(&set), &opts, &CpuScorer, Aim::Pieces(80));
+    assert!(whole.is_ok());
+    let whole = asked.load(Ordering::SeqCst);
+    assert!(whole > 20, "the whole search asks at every step ({whole})");
+    for from in [1, 4, 10] {
+        let (asked, opts) = counted(from);
+        let r = tile_rd(&set, &map, linear(&set), &opts, &CpuScorer, Aim::Pieces(80));
+        assert!(matches!(r, Err(Error::Stopped)), "asked to stop at {from}");
+        let n = asked.load(Ordering::SeqCst);
+        assert!(n <= from + 10, "asked {n} times after a stop at the {from}th of {whole}");
+    }
+}

@@ -122,6 +122,7 @@ impl MultiScaleArgs {
             seed: tileset.seed,
             objective: self.objective.into(),
             sigma: self.sigma,
+            stop: Default::default(),
         })
     }
 }

@@ -70,6 +70,8 @@ pub struct MultiScaleOptions {
     pub objective: Objective,
     /// The perceived error's Gaussian, in cells (reported in the stats under either objective).
     pub sigma: f64,
+    /// Asked between the steps of the searches (see [`super::Stop`]).
+    pub stop: super::Stop,
 }
 
 impl Default for MultiScaleOptions {
@@ -88,6 +90,7 @@ impl Default for MultiScaleOptions {
             seed: 0,
             objective: Objective::Cell,
             sigma: DEFAULT_SIGMA,
+            stop: super::Stop::default(),
         }
     }
 }

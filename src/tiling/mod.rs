@@ -16,6 +16,7 @@ mod perceived;
 mod psi;
 pub mod rd;
 mod single_scale;
+mod stop;
 
 pub use crate::edgefield::{CellCost, Constraints, EdgeGrid, FREE, OptimizeOptions, optimize_edges, scanline_edges};
 pub use crate::tileset::DensityCost;
@@ -27,6 +28,7 @@ pub use perceived::{Objective, refine_perceived};
 use psi::search_psi_steps;
 pub use psi::{PSI_MAX, PsiTarget, Tiled, objective_error, search_psi, tile_at};
 pub use single_scale::{optimize, scanline};
+pub use stop::Stop;
 
 use crate::density::{DensityMap, Mapping};
 use crate::plan::{DEFAULT_SIGMA, Plan};

@@ -88,7 +88,8 @@ pub(crate) fn search_psi_steps(
     if !meets(&best) {
         return best;
     }
-    for _ in 0..steps {
+    // Asked to stop: the best so far (its caller tells a stopped search from a finished one).
+    for _ in (0..steps).take_while(|_| !opts.stop.requested()) {
         let mid = 0.5 * (good + bad);
         let t = at(mid);
         if meets(&t) {

@@ -15,7 +15,7 @@ use crate::plan::{Plan, cell_densities};
 use crate::tileset::TileSet;
 use crate::tileset::generate::Generator;
 use crate::tiling::rd::{Aim as RdAim, tile_rd};
-use crate::tiling::{LevelReport, PsiTarget, Tiled, search_psi, tile_at};
+use crate::tiling::{LevelReport, MultiScaleOptions, PsiTarget, Stop, Tiled, search_psi, tile_at};
 
 /// Stage name and time.
 pub type Times = Vec<(&'static str, Duration)>;
@@ -146,13 +146,25 @@ impl Tiler {
 
     /// Tiles `input` with `params`, at `cols` columns (the panel's, or fewer for a preview).
     pub fn tile(&mut self, input: &Input, params: &Params, cols: usize) -> Result<(Scene, Times), Error> {
+        self.tile_until(input, params, cols, &Stop::default())
+    }
+
+    /// [`Self::tile`] that ends early with [`Error::Stopped`] once `stop` asks (the searches of the
+    /// piece and error aims check it between their steps; see [`Stop`]).
+    pub fn tile_until(
+        &mut self,
+        input: &Input,
+        params: &Params,
+        cols: usize,
+        stop: &Stop,
+    ) -> Result<(Scene, Times), Error> {
         let mut times = Times::new();
         let mut clock = Instant::now();
         let mut lap = |times: &mut Times, name| {
             times.push((name, clock.elapsed()));
             clock = Instant::now();
         };
-        let opts = params.options();
+        let opts = MultiScaleOptions { stop: stop.clone(), ..params.options() };
         let set = self.set(&opts.sizes, params.seed)?;
         lap(&mut times, "tile set");
         let (map, mapping) = match input {
@@ -175,6 +187,9 @@ impl Tiler {
             }
             Aim::Error(e) => search_psi(&set, &map, mapping, &opts, scorer, PsiTarget::Error(e)),
         };
+        if stop.requested() {
+            return Err(Error::Stopped);
+        }
         lap(&mut times, "tiling");
         let scene = Scene::new(tiled.plan, Some(tiled.psi).filter(|p| p.is_finite()), tiled.levels)?;
         lap(&mut times, "scene");

@@ -13,6 +13,7 @@ use super::params::{Aim, Params};
 use super::pipeline::{Input, Scene, Tiler, Times};
 use crate::gpu::GpuContext;
 use crate::tileset::TileSet;
+use crate::tiling::Stop;
 
 /// Grids with more cells than this are previewed at a quarter of their columns first.
 pub const PREVIEW_CELLS: usize = 40_000;
@@ -206,7 +207,9 @@ impl Job {
                 }
                 if let Some(psi) = s.psis.pop() {
                     let params = Params { psi, aim: Aim::Psi, ..s.params.clone() };
-                    match tiler.tile(&s.input, &params, params.cols) {
+                    let (latest, generation) = (self.sweep_latest.clone(), s.generation);
+                    let stop = Stop::when(move || latest.load(Ordering::SeqCst) != generation);
+                    match tiler.tile_until(&s.input, &params, params.cols, &stop) {
                         Ok((scene, _)) => {
                             self.reply(Reply::SweepPoint { generation: s.generation, scene: Arc::new(scene) })
                         }
@@ -237,10 +240,13 @@ impl Job {
             return;
         }
         let (cols, rows) = input.grid(params.cols);
+        // A newer change or Cancel stops the searches at their next step.
+        let latest = self.latest.clone();
+        let stop = Stop::when(move || latest.load(Ordering::SeqCst) != generation);
         if matches!(input, Input::Field(_)) && cols * rows > PREVIEW_CELLS {
             self.progress.set(50, "preview");
             let preview = Params { cols: (cols / 4).max(4), ..params.clone() };
-            if let Ok((scene, times)) = tiler.tile(input, &preview, preview.cols) {
+            if let Ok((scene, times)) = tiler.tile_until(input, &preview, preview.cols, &stop) {
                 if self.stale(generation) {
                     return;
                 }
@@ -252,7 +258,7 @@ impl Job {
             return;
         }
         self.progress.set(300, &format!("tiling {cols} x {rows}"));
-        let result = tiler.tile(input, params, params.cols);
+        let result = tiler.tile_until(input, params, params.cols, &stop);
         self.progress.set(1000, "done");
         if self.stale(generation) {
             return;

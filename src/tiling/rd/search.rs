@@ -102,6 +102,7 @@ pub fn tile_rd(
         Aim::Pieces(p) => search_psi_steps(set, map, mapping, &psi_opts, scorer, PsiTarget::Pieces(p), WARM_STEPS),
         Aim::Error(e) => search_psi_steps(set, map, mapping, &psi_opts, scorer, PsiTarget::Error(e), WARM_STEPS),
     };
+    search.go_on()?;
     let mut with_warm = set.clone();
     with_warm.combined.extend(dynamic_tiles(set, &warm.plan));
     let base = Engine::new(with_warm.clone(), &pad, Allowed::all(&with_warm), &opts.sizes);
@@ -133,6 +134,7 @@ pub fn tile_rd(
             (engine, s, l, mu, dynamic)
         }
     };
+    search.go_on()?;
     let plan = engine.plan(&state, map, mapping, opts.objective, opts.sigma);
     let stats = &plan.stats;
     if let Aim::Pieces(p) = aim
@@ -200,7 +202,7 @@ impl Search<'_> {
             Direction::Up => s.pieces_count(engine.pad) as f64,
         };
         let mut best = (good as f32, score(&s), s);
-        for _ in 0..steps {
+        for _ in (0..steps).take_while(|_| !self.opts.stop.requested()) {
             let mid = (good * bad).sqrt();
             let mut s = start.clone();
             engine.descend(&mut s, mid as f32);
@@ -254,7 +256,7 @@ impl Search<'_> {
     ) -> (f32, State) {
         let error = |s: &State| s.error(&engine.tables(), &|p| engine.densities(p));
         let mut best = (lambda, error(&s), s);
-        for f in POLISH {
+        for f in POLISH.into_iter().take_while(|_| !self.opts.stop.requested()) {
             let l = (lambda as f64 * f) as f32;
             let mut next = best.2.clone();
             engine.descend(&mut next, l);
@@ -277,7 +279,7 @@ impl Search<'_> {
         lambda: f32,
         fits: &dyn Fn(&Engine, &State) -> bool,
     ) -> (Engine<'p>, State) {
-        for _ in 0..REFIT_ROUNDS {
+        for _ in (0..REFIT_ROUNDS).take_while(|_| !self.opts.stop.requested()) {
             let fitted = refit(&engine, &s);
             if fitted.is_empty() {
                 break;
@@ -315,6 +317,13 @@ impl Search<'_> {
         }
     }
 
+    /// `Err(Error::Stopped)` once the caller asked the tiling to stop (see [`crate::tiling::Stop`]):
+    /// the loops of the search end at their next step, and this turns what they leave into the
+    /// error instead of a plan.
+    fn go_on(&self) -> Result<(), Error> {
+        if self.opts.stop.requested() { Err(Error::Stopped) } else { Ok(()) }
+    }
+
     fn missed_pieces(&self, p: usize, p_min: usize) -> Error {
         Error::Budget(format!("no tiling found with at most {p} pieces (the fewest possible is {p_min})"))
     }
@@ -324,7 +333,7 @@ impl Search<'_> {
     /// of the rounds before still leave); the state descends again after each.
     fn with_dynamic<'p>(&self, mut engine: Engine<'p>, mut s: State, lambda: f32) -> (Engine<'p>, State, usize) {
         let mut added = 0;
-        for _ in 0..DYNAMIC_ROUNDS {
+        for _ in (0..DYNAMIC_ROUNDS).take_while(|_| !self.opts.stop.requested()) {
             let (e, next, n) = self.dynamic_round(engine, s, lambda);
             (engine, s, added) = (e, next, added + n);
             if n == 0 {
