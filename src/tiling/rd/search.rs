@@ -169,8 +169,9 @@ struct Search<'a> {
 
 impl Search<'_> {
     /// Bisection on log lambda within `bracket` for the aim `fits`: returns the state that fits
-    /// with the least error (`Down`) or the fewest pieces (`Up`), each step descending from the
-    /// same start; `None` when even the easy end does not fit.
+    /// with the least error (`Down`) or the fewest pieces (`Up`); the easy end descends from
+    /// `start`, each step from the last state that fit; `None` when even the easy end does not
+    /// fit.
     fn bisect(
         &self,
         engine: &Engine,
@@ -186,12 +187,10 @@ impl Search<'_> {
         };
         // From the warm start, else (a piece budget) from the all-largest tiling in one colour,
         // which meets any budget of at least P_min at the highest price.
-        let mut start = start.clone();
         let mut s = start.clone();
         engine.descend(&mut s, good as f32);
         if !fits(engine, &s) && direction == Direction::Down {
-            start = engine.best_uniform()?;
-            s = start.clone();
+            s = engine.best_uniform()?;
             engine.descend(&mut s, good as f32);
         }
         if !fits(engine, &s) {
@@ -201,12 +200,16 @@ impl Search<'_> {
             Direction::Down => s.error(&engine.tables(), &|p| engine.densities(p)),
             Direction::Up => s.pieces_count(engine.pad) as f64,
         };
+        // Each step descends from the last state that fit (the nearest price tried that fits):
+        // fewer sweeps than from the start, and the tiling carries what the descents found.
+        let mut last = s.clone();
         let mut best = (good as f32, score(&s), s);
         for _ in (0..steps).take_while(|_| !self.opts.stop.requested()) {
             let mid = (good * bad).sqrt();
-            let mut s = start.clone();
+            let mut s = last.clone();
             engine.descend(&mut s, mid as f32);
             if fits(engine, &s) {
+                last = s.clone();
                 good = mid;
                 let v = score(&s);
                 if v <= best.1 {
