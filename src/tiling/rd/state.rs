@@ -131,7 +131,7 @@ impl State {
         self.pieces[block][index] = Piece { tile: c.tile, rotation: c.rotation, ..p };
     }
 
-    /// The piece of size `k` that covers cell (x, y), as (block, index in its list).
+    /// The combined piece that covers cell (x, y), as (block, index in its list).
     fn piece_at(&self, pad: &Padded, x: usize, y: usize) -> Option<(usize, usize)> {
         let block = (y / pad.block) * (pad.cols / pad.block) + x / pad.block;
         let index =
@@ -221,13 +221,14 @@ impl State {
                 let Some((bx, by, their)) = beyond(pad, x0, y0, side, pos) else { continue };
                 let Some((block, index)) = self.piece_at(pad, bx, by) else { continue };
                 let p = self.pieces[block][index];
-                // A 4x4 piece is freed only across the north and west borders, so that of the
-                // two blocks of a phase beside it only one frees it; once, from its first edge.
-                let table = match p.k {
-                    2 => t.two,
-                    4 if side == 0 || side == 3 => t.four.filter(|_| pos == 0),
-                    _ => None,
-                };
+                // A piece that fills its block is freed only across the north and west borders, so
+                // that of the two blocks of a phase beside it only one frees it; once, from its
+                // first edge. A quadrant's piece borders one block of a phase.
+                let whole = p.k == pad.block;
+                if whole && !((side == 0 || side == 3) && pos == 0) {
+                    continue;
+                }
+                let table = if p.k == 4 { t.four } else { t.two };
                 let Some(table) = table else { continue };
                 let mut sides = piece_sides(&self.edges, &p);
                 let best = table.best(p.x / p.k, p.y / p.k);
@@ -300,9 +301,10 @@ fn piece_sides(edges: &EdgeGrid, p: &Piece) -> [u8; 4] {
 /// A combined piece beyond a block whose side towards the block is free in the block step: its
 /// k unit edges there, border edges `pos..pos + len` of `side`, each carry 1/k of the change of
 /// the piece's best error when that side takes a colour. Exact when they all take one colour (a
-/// solution that splits them is not used). A 2x2 piece borders only one of the blocks a phase
-/// solves (those lie two apart in both directions), and a 4x4 piece is freed only from the block
-/// east or south of it, so the phase's steps stay independent.
+/// solution that splits them is not used). A 2x2 piece in a quadrant of a 4x4 block borders only
+/// one of the blocks a phase solves (those lie two apart in both directions), and a piece that
+/// fills its block is freed only from the block east or south of it, so the phase's steps stay
+/// independent.
 struct Freed {
     side: usize,
     pos: usize,
@@ -424,7 +426,9 @@ mod tests {
         let mut set = TileSet::build(TileSetParams::default()).unwrap();
         set.add_rcs(&[4, 2], Generator::Exact, 0);
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        for case in 0..4 {
+        for case in 0..6 {
+            // Blocks of 4 (sizes 1, 2, 4), and blocks of 2 where a 2x2 piece fills its block.
+            let sizes: &[usize] = if case < 4 { &[1, 2, 4] } else { &[1, 2] };
             let (cols, rows) = (14 + case, 10 + 2 * case);
             let density: Vec<f32> = (0..cols * rows)
                 .map(|i| {
@@ -433,8 +437,8 @@ mod tests {
                 })
                 .collect();
             let map = DensityMap::new(cols, rows, density);
-            let pad = Padded::new(&map, 4, None);
-            let engine = Engine::new(set.clone(), &pad, Allowed::all(&set), &[1, 2, 4]);
+            let pad = Padded::new(&map, sizes.iter().copied().max().unwrap(), None);
+            let engine = Engine::new(set.clone(), &pad, Allowed::all(&set), sizes);
             let mut s = engine.best_uniform().unwrap();
             engine.descend(&mut s, 2.0);
             let t = engine.tables();
