@@ -5,7 +5,7 @@ use std::fmt;
 use std::sync::Arc;
 
 /// Asked between the steps of the searches (the psi search's steps, the rate-distortion tiler's
-/// lambda steps, dynamic and refit rounds and polish prices); a search that is asked to stop
+/// lambda steps, dynamic and refit rounds, polish prices and descent sweeps); a search asked to stop
 /// returns [`crate::Error::Stopped`] at its next step instead of finishing. The default never
 /// stops.
 #[derive(Clone, Default)]

@@ -11,7 +11,7 @@ use crate::tile::rotate_square;
 use crate::tileset::TileSet;
 use crate::tiling::perceived::{Objective, refine_perceived};
 use crate::tiling::{
-    Constraints, EdgeGrid, FREE, OptimizeOptions, combined_type, elementary_type, finish_plan, optimize_edges,
+    Constraints, EdgeGrid, FREE, OptimizeOptions, Stop, combined_type, elementary_type, finish_plan, optimize_edges,
 };
 
 /// Sweeps of block and strip moves at most.
@@ -78,14 +78,15 @@ impl<'a> Engine<'a> {
         s.error(&self.tables(), &|p| self.densities(p)) + lambda as f64 * s.pieces_count(self.pad) as f64
     }
 
-    /// Minimises the objective from `s` by block steps and strip moves (see the module docs).
-    pub fn descend(&self, s: &mut State, lambda: f32) {
+    /// Minimises the objective from `s` by block steps and strip moves (see the module docs);
+    /// ends after the sweep in progress once `stop` asks.
+    pub fn descend(&self, s: &mut State, lambda: f32, stop: &Stop) {
         let pad = self.pad;
         let (across, down) = (pad.cols / pad.block, pad.rows / pad.block);
         let t = self.tables();
         let mut dirty = vec![true; across * down];
         let mut before = self.objective(s, lambda);
-        for _ in 0..MAX_SWEEPS {
+        for _ in (0..MAX_SWEEPS).take_while(|_| !stop.requested()) {
             for phase in 0..4 {
                 let (px, py) = (phase % 2, phase / 2);
                 let blocks: Vec<usize> = (0..across * down)

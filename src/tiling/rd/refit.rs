@@ -184,7 +184,7 @@ mod tests {
             let pad = Padded::new(&map, 2, None);
             let engine = Engine::new(set.clone(), &pad, Allowed::all(&set), &[1, 2]);
             let mut s = engine.best_uniform().expect("a uniform tiling");
-            engine.descend(&mut s, 0.05);
+            engine.descend(&mut s, 0.05, &crate::tiling::Stop::default());
             let fitted = refit(&engine, &s);
             for i in 0..set.combined.len() {
                 let laid: Vec<_> = s.pieces.iter().flatten().filter(|p| p.tile == i).collect();

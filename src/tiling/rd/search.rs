@@ -111,7 +111,7 @@ pub fn tile_rd(
         Aim::Lambda(l) => {
             let l = l as f32;
             let mut s = start.clone();
-            base.descend(&mut s, l);
+            base.descend(&mut s, l, &opts.stop);
             let (engine, s, dynamic) = search.with_dynamic(base, s, l);
             let (engine, s, mu) = search.within_types(engine, s, l);
             let (engine, s) = search.refitted(engine, s, l, &|_: &Engine, _: &State| true);
@@ -188,10 +188,10 @@ impl Search<'_> {
         // From the warm start, else (a piece budget) from the all-largest tiling in one colour,
         // which meets any budget of at least P_min at the highest price.
         let mut s = start.clone();
-        engine.descend(&mut s, good as f32);
+        engine.descend(&mut s, good as f32, &self.opts.stop);
         if !fits(engine, &s) && direction == Direction::Down {
             s = engine.best_uniform()?;
-            engine.descend(&mut s, good as f32);
+            engine.descend(&mut s, good as f32, &self.opts.stop);
         }
         if !fits(engine, &s) {
             return None;
@@ -207,7 +207,7 @@ impl Search<'_> {
         for _ in (0..steps).take_while(|_| !self.opts.stop.requested()) {
             let mid = (good * bad).sqrt();
             let mut s = last.clone();
-            engine.descend(&mut s, mid as f32);
+            engine.descend(&mut s, mid as f32, &self.opts.stop);
             if fits(engine, &s) {
                 last = s.clone();
                 good = mid;
@@ -262,7 +262,7 @@ impl Search<'_> {
         for f in POLISH.into_iter().take_while(|_| !self.opts.stop.requested()) {
             let l = (lambda as f64 * f) as f32;
             let mut next = best.2.clone();
-            engine.descend(&mut next, l);
+            engine.descend(&mut next, l, &self.opts.stop);
             let e = error(&next);
             if fits(engine, &next) && e < best.1 {
                 best = (l, e, next);
@@ -295,7 +295,7 @@ impl Search<'_> {
             }
             engine = Engine::new(set, pad, allowed, &self.opts.sizes);
             let mut next = s.clone();
-            engine.descend(&mut next, lambda);
+            engine.descend(&mut next, lambda, &self.opts.stop);
             if fits(&engine, &next) {
                 s = next;
             }
@@ -392,7 +392,7 @@ impl Search<'_> {
         let mut set = engine.set;
         set.combined.extend(new);
         let engine = Engine::new(set.clone(), engine_pad, Allowed::all(&set), &opts.sizes);
-        engine.descend(&mut s, lambda);
+        engine.descend(&mut s, lambda, &self.opts.stop);
         (engine, s, added)
     }
 
@@ -413,7 +413,7 @@ impl Search<'_> {
             mu = Some(worth as f64);
             let pad = engine.pad;
             engine = Engine::new(engine.set, pad, allowed, &self.opts.sizes);
-            engine.descend(&mut s, lambda);
+            engine.descend(&mut s, lambda, &self.opts.stop);
         }
         (engine, s, mu)
     }

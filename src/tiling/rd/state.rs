@@ -440,7 +440,7 @@ mod tests {
             let pad = Padded::new(&map, sizes.iter().copied().max().unwrap(), None);
             let engine = Engine::new(set.clone(), &pad, Allowed::all(&set), sizes);
             let mut s = engine.best_uniform().unwrap();
-            engine.descend(&mut s, 2.0);
+            engine.descend(&mut s, 2.0, &crate::tiling::Stop::default());
             let t = engine.tables();
             let across = pad.cols / pad.block;
             let blocks = across * (pad.rows / pad.block);
