@@ -236,7 +236,6 @@ impl Viewer {
         true
     }
 
-    /// Whether the latest tiling has not arrived yet.
     /// Stops the running tiling and sweep (they reply nothing); the scene shown stays.
     pub fn cancel(&mut self) {
         self.generation += 1;
@@ -248,6 +247,7 @@ impl Viewer {
         self.status = "cancelled: showing the last tiling".into();
     }
 
+    /// Whether the latest tiling has not arrived yet.
     pub fn running(&self) -> bool {
         self.pending.as_ref().is_some_and(|p| p.tiling.is_none())
     }

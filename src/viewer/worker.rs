@@ -125,7 +125,7 @@ impl Worker {
     }
 
     /// Makes every tiling before `generation` and every sweep before `sweep` stale: a running
-    /// tiling stops at its next stage and replies nothing, a sweep stops at its next point.
+    /// tiling's search stops at its next step and replies nothing, a sweep at its next point.
     pub fn cancel(&self, generation: u64, sweep: u64) {
         self.latest.store(generation, Ordering::SeqCst);
         self.sweep_latest.store(sweep, Ordering::SeqCst);
@@ -201,14 +201,13 @@ impl Job {
             if let Some((generation, input, params)) = tile.take() {
                 self.tile(&mut tiler, generation, &input, &params);
             } else if let Some(s) = sweep.as_mut() {
-                if s.generation != self.sweep_latest.load(Ordering::SeqCst) {
+                if superseded(&self.sweep_latest, s.generation) {
                     sweep = None;
                     continue;
                 }
                 if let Some(psi) = s.psis.pop() {
                     let params = Params { psi, aim: Aim::Psi, ..s.params.clone() };
-                    let (latest, generation) = (self.sweep_latest.clone(), s.generation);
-                    let stop = Stop::when(move || latest.load(Ordering::SeqCst) != generation);
+                    let stop = until_superseded(&self.sweep_latest, s.generation);
                     match tiler.tile_until(&s.input, &params, params.cols, &stop) {
                         Ok((scene, _)) => {
                             self.reply(Reply::SweepPoint { generation: s.generation, scene: Arc::new(scene) })
@@ -232,7 +231,7 @@ impl Job {
     }
 
     fn stale(&self, generation: u64) -> bool {
-        self.latest.load(Ordering::SeqCst) != generation
+        superseded(&self.latest, generation)
     }
 
     fn tile(&self, tiler: &mut Tiler, generation: u64, input: &Input, params: &Params) {
@@ -241,8 +240,7 @@ impl Job {
         }
         let (cols, rows) = input.grid(params.cols);
         // A newer change or Cancel stops the searches at their next step.
-        let latest = self.latest.clone();
-        let stop = Stop::when(move || latest.load(Ordering::SeqCst) != generation);
+        let stop = until_superseded(&self.latest, generation);
         if matches!(input, Input::Field(_)) && cols * rows > PREVIEW_CELLS {
             self.progress.set(50, "preview");
             let preview = Params { cols: (cols / 4).max(4), ..params.clone() };
@@ -269,6 +267,17 @@ impl Job {
             Err(why) => Reply::Failed { generation, why: why.to_string() },
         });
     }
+}
+
+/// Whether a newer generation (or Cancel) replaced `generation` in `latest`.
+fn superseded(latest: &AtomicU64, generation: u64) -> bool {
+    latest.load(Ordering::SeqCst) != generation
+}
+
+/// A stop for the searches of a job of `generation`: asks once `latest` moved on.
+fn until_superseded(latest: &Arc<AtomicU64>, generation: u64) -> Stop {
+    let latest = latest.clone();
+    Stop::when(move || superseded(&latest, generation))
 }
 
 /// Queues request `r`, replacing an older one of its kind.

@@ -45,11 +45,11 @@ pub fn refit(engine: &Engine, s: &State) -> Vec<(usize, CombinedTile)> {
         if laid == 0 {
             continue;
         }
+        let summed: Vec<Summed> = cells.iter().map(|targets| Summed::new(targets)).collect();
         // cost[cell][tuple] = (summed error, best variant).
-        let cost: Vec<Vec<(f64, u8)>> = cells
+        let cost: Vec<Vec<(f64, u8)>> = summed
             .iter()
-            .map(|targets| {
-                let summed = Summed::new(targets);
+            .map(|summed| {
                 (0..tuples)
                     .map(|t| {
                         let densities = set.tuple_densities(t);
@@ -66,7 +66,7 @@ pub fn refit(engine: &Engine, s: &State) -> Vec<(usize, CombinedTile)> {
             .iter()
             .zip(&tile.variants)
             .enumerate()
-            .map(|(c, (&t, &v))| summed_at(set, &cells[c], index_of(t), v))
+            .map(|(c, (&t, &v))| summed[c].at(set.tuple_densities(index_of(t))[v as usize]))
             .sum();
         let scale = SCALE.min(u32::MAX as f64 / 2.0 / laid as f64);
         let quantised: Vec<Vec<u32>> =
@@ -93,12 +93,6 @@ pub fn refit(engine: &Engine, s: &State) -> Vec<(usize, CombinedTile)> {
         out.push((index, CombinedTile::new(set, id, Origin::Dynamic, tile.sides, patch, generated)));
     }
     out
-}
-
-/// The summed error of variant `v` of tuple `t` over `targets`.
-fn summed_at(set: &crate::tileset::TileSet, targets: &[f32], t: usize, v: u8) -> f64 {
-    let d = set.tuple_densities(t)[v as usize];
-    targets.iter().map(|&x| (x as f64 - d).abs()).sum()
 }
 
 /// Sum of |target - d| over a cell's targets for any d, from the sorted targets' prefix sums.
