@@ -16,27 +16,45 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
     let states = n.pow(k as u32 + 1);
     let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
     let digit = |s: usize, d: usize| (s / pow[d]) % n;
+    // The digits of every state, `digits[s * (k + 1) + d]` (counted up, least significant
+    // first), read in the inner loop instead of dividing there.
+    let mut digits = vec![0u8; states * (k + 1)];
+    for s in 1..states {
+        let (done, this) = digits.split_at_mut(s * (k + 1));
+        this[..=k].copy_from_slice(&done[(s - 1) * (k + 1)..]);
+        for d in this[..=k].iter_mut() {
+            *d += 1;
+            if (*d as usize) < n {
+                break;
+            }
+            *d = 0;
+        }
+    }
     let [north, east, south, west] = sides.map(|c| c as usize);
     let start = (0..k).map(|d| north * pow[d]).sum::<usize>() + west * pow[k];
     let mut dp = vec![u64::MAX; states];
+    let mut next = vec![u64::MAX; states];
     dp[start] = 0;
     let mut back_state = vec![u32::MAX; k * k * states];
     let mut back_choice = vec![0u8; k * k * states];
+    let all: Vec<usize> = (0..n).collect();
     for cell in 0..k * k {
         let (i, j) = (cell / k, cell % k);
-        let es: Vec<usize> = if j + 1 == k { vec![east] } else { (0..n).collect() };
-        let ss: Vec<usize> = if i + 1 == k { vec![south] } else { (0..n).collect() };
-        let mut next = vec![u64::MAX; states];
+        let es: &[usize] = if j + 1 == k { std::slice::from_ref(&east) } else { &all };
+        let ss: &[usize] = if i + 1 == k { std::slice::from_ref(&south) } else { &all };
+        let cost_of = &err[cell];
+        next.fill(u64::MAX);
         for (s, &cost) in dp.iter().enumerate().filter(|(_, c)| **c != u64::MAX) {
-            let (hj, w) = (digit(s, j), digit(s, k));
-            for &e in &es {
-                for &so in &ss {
-                    let c = err[cell][((hj * n + e) * n + so) * n + w];
+            let (hj, w) = (digits[s * (k + 1) + j] as usize, digits[s * (k + 1) + k] as usize);
+            let base = s - hj * pow[j] - w * pow[k];
+            for &e in es {
+                let v_next = if j + 1 == k { west } else { e };
+                for &so in ss {
+                    let c = cost_of[((hj * n + e) * n + so) * n + w];
                     if c > m {
                         continue;
                     }
-                    let v_next = if j + 1 == k { west } else { e };
-                    let ns = s - hj * pow[j] + so * pow[j] - w * pow[k] + v_next * pow[k];
+                    let ns = base + so * pow[j] + v_next * pow[k];
                     if cost + (c as u64) < next[ns] {
                         next[ns] = cost + c as u64;
                         back_state[cell * states + ns] = s as u32;
@@ -45,7 +63,7 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
                 }
             }
         }
-        dp = next;
+        std::mem::swap(&mut dp, &mut next);
     }
     let end = (0..k).map(|d| south * pow[d]).sum::<usize>() + west * pow[k];
     let total = dp[end];
@@ -171,7 +189,8 @@ fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     thresholds.sort_unstable();
     thresholds.dedup();
     let (free_sum, free_cells) = bounded_dp(p.k, p.n, p.sides, &err, u32::MAX).expect("every side tuple has a tiling");
-    // The smallest feasible threshold, by bisection (feasibility only grows with m).
+    // The smallest feasible threshold, by bisection (feasibility only grows with m; a low
+    // threshold prunes most of the path's steps, so these are quick).
     let (mut lo, mut hi) = (0, thresholds.len() - 1);
     while lo < hi {
         let mid = (lo + hi) / 2;

@@ -70,12 +70,30 @@ struct QuadTable {
     /// Cost per combination of cross pairs (first cross side most significant), and whether the
     /// 2 x 2 piece (rather than four cells) attains it.
     cost: Vec<(f32, bool)>,
+    /// The cells' tables, to recover the internal edges of the optimum.
+    cycle: CellCycle,
+    /// The 2 x 2 piece per uniform colouring of the cross sides (see [`Solver::piece_table`]).
+    piece: Vec<Option<(f32, usize)>>,
 }
 
-/// A quadrant's four cells for the internal cycle (see [`Solver::cell_cycle`]).
+/// A quadrant's four cells for the internal cycle (see [`Solver::cell_cycle`]), split into two
+/// pairs that each share one internal edge: top (TL, TR share iT) and bottom (BL, BR share iB).
+/// Each pair's least cost over its shared edge, for every (iL, iR), is computed once per outer
+/// colouring of the pair and kept, since many cross combinations give a pair the same outer
+/// edges (the border ones are folded to 0).
 struct CellCycle {
+    /// TL, TR, BL, BR, each indexed by (outer edge 0, outer edge 1, internal edge a, internal
+    /// edge b) with (a, b) = (iL, iT), (iT, iR), (iL, iB), (iB, iR).
     tables: [Vec<f32>; 4],
+    /// Per outer key of the top pair (oTL * n^2 + oTR): min over iT at `il * n + ir`, with the
+    /// iT attaining it; `None` until needed.
+    top: Vec<Option<PairMin>>,
+    /// Likewise for the bottom pair (oBL * n^2 + oBR), min over iB.
+    bottom: Vec<Option<PairMin>>,
 }
+
+/// A pair of cells' least cost over their shared edge (see [`pair_min`]).
+type PairMin = [(f32, u8); MAX_COLORS * MAX_COLORS];
 
 struct Solver<'p, 'a> {
     p: &'p BlockProblem<'a>,
@@ -94,14 +112,14 @@ pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
     let n2 = p.n * p.n;
     if p.b == 2 {
         let q = Quadrant { ox: 0, oy: 0 };
-        let table = s.quadrant(q);
+        let mut table = s.quadrant(q);
         out.cost = table.cost[0].0;
-        s.set_quadrant(q, &table, 0, &mut out);
+        s.set_quadrant(q, &mut table, 0, &mut out);
         return out;
     }
     let quads =
         [Quadrant { ox: 0, oy: 0 }, Quadrant { ox: 2, oy: 0 }, Quadrant { ox: 0, oy: 2 }, Quadrant { ox: 2, oy: 2 }];
-    let [nw, ne, sw, se] = quads.map(|q| s.quadrant(q));
+    let [mut nw, mut ne, mut sw, mut se] = quads.map(|q| s.quadrant(q));
     // Cross half-lines: t (NW | NE), r (NE / SE), m (SW | SE), l (NW / SW). Quadrant combos:
     // NW (E = t, S = l), NE (S = r, W = t), SE (N = r, W = m), SW (N = l, E = m).
     let mut a = vec![(f32::INFINITY, 0usize); n2 * n2]; // [l][r] -> min over t
@@ -146,32 +164,45 @@ pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
     let (l, m) = arg;
     let r = bt[l * n2 + m].1;
     let t = a[l * n2 + r].1;
-    s.set_quadrant(quads[0], &nw, t * n2 + l, &mut out);
-    s.set_quadrant(quads[1], &ne, r * n2 + t, &mut out);
-    s.set_quadrant(quads[2], &sw, l * n2 + m, &mut out);
-    s.set_quadrant(quads[3], &se, r * n2 + m, &mut out);
+    s.set_quadrant(quads[0], &mut nw, t * n2 + l, &mut out);
+    s.set_quadrant(quads[1], &mut ne, r * n2 + t, &mut out);
+    s.set_quadrant(quads[2], &mut sw, l * n2 + m, &mut out);
+    s.set_quadrant(quads[3], &mut se, r * n2 + m, &mut out);
     out
 }
 
 impl<'p, 'a> Solver<'p, 'a> {
     fn new(p: &'p BlockProblem<'a>) -> Self {
-        let nt = p.n.pow(4);
-        let mut folded = vec![f32::INFINITY; p.b * p.b * nt];
-        for y in 0..p.b {
-            for x in 0..p.b {
-                let c = y * p.b + x;
-                let border = Self::border_slots(p.b, x, y);
-                for t in 0..nt {
-                    let slots = Self::slots(p.n, t);
-                    let (mut key, mut cost) = (slots, p.cell[c * nt + t]);
-                    for (side, pos) in border.iter().enumerate().filter_map(|(d, s)| s.map(|pos| (d, pos))) {
-                        cost += p.unary[(side * p.b + pos) * MAX_COLORS + slots[side] as usize];
-                        key[side] = 0;
-                    }
-                    let k = Self::index(p.n, key);
-                    let f = &mut folded[c * nt + k];
-                    if cost < *f {
-                        *f = cost;
+        let (n, b) = (p.n, p.b);
+        let nt = n.pow(4);
+        let mut folded = vec![f32::INFINITY; b * b * nt];
+        for y in 0..b {
+            for x in 0..b {
+                let c = y * b + x;
+                let border = Self::border_slots(b, x, y);
+                // Per side: the unary cost of each colour where the side is on the border (its
+                // slot in the key then 0), else nothing.
+                let mut unary = [[0f32; MAX_COLORS]; 4];
+                let mut keep = [1usize; 4];
+                for (d, pos) in border.iter().enumerate().filter_map(|(d, s)| s.map(|pos| (d, pos))) {
+                    unary[d][..n].copy_from_slice(&p.unary[(d * b + pos) * MAX_COLORS..][..n]);
+                    keep[d] = 0;
+                }
+                let cell = &p.cell[c * nt..][..nt];
+                let out = &mut folded[c * nt..][..nt];
+                let mut t = 0;
+                for s0 in 0..n {
+                    for s1 in 0..n {
+                        for s2 in 0..n {
+                            for s3 in 0..n {
+                                let cost = cell[t] + unary[N][s0] + unary[E][s1] + unary[S][s2] + unary[W][s3];
+                                let k = ((s0 * keep[N] * n + s1 * keep[E]) * n + s2 * keep[S]) * n + s3 * keep[W];
+                                if cost < out[k] {
+                                    out[k] = cost;
+                                }
+                                t += 1;
+                            }
+                        }
                     }
                 }
             }
@@ -217,18 +248,34 @@ impl<'p, 'a> Solver<'p, 'a> {
         let n2 = n * n;
         let cross: Vec<usize> = (0..4).filter(|&d| !self.on_border(q, d)).collect();
         let combos = n2.pow(cross.len() as u32);
-        let cycle = self.cell_cycle(q);
-        let cost = (0..combos)
-            .map(|combo| {
-                let pairs = self.pairs(&cross, combo);
-                let cells = self.cells_cycle(&cycle, &pairs).0;
-                match self.piece(q, &cross, &pairs) {
-                    Some((c, _)) if c <= cells => (c, true),
-                    _ => (cells, false),
+        let mut cycle = self.cell_cycle(q);
+        let piece = self.piece_table(q, &cross);
+        let mut pairs = [[0u8; 2]; 4];
+        let mut cost = Vec::with_capacity(combos);
+        for _ in 0..combos {
+            let cells = self.cells_cycle(&mut cycle, &pairs).0;
+            cost.push(match Self::uniform_code(n, &cross, &pairs).and_then(|code| piece[code]) {
+                Some((c, _)) if c <= cells => (c, true),
+                _ => (cells, false),
+            });
+            // The next combination in the order of `Self::pairs`: the last cross side's second
+            // unit edge varies fastest.
+            for i in cross.iter().rev().flat_map(|&d| [(d, 1), (d, 0)]) {
+                let e = &mut pairs[i.0][i.1];
+                *e += 1;
+                if (*e as usize) < n {
+                    break;
                 }
-            })
-            .collect();
-        QuadTable { cross, cost }
+                *e = 0;
+            }
+        }
+        QuadTable { cross, cost, cycle, piece }
+    }
+
+    /// When every cross side of the quadrant is one colour: those colours as a number (first
+    /// cross side most significant), the index of [`Self::piece_table`].
+    fn uniform_code(n: usize, cross: &[usize], pairs: &[[u8; 2]; 4]) -> Option<usize> {
+        cross.iter().try_fold(0, |code, &d| (pairs[d][0] == pairs[d][1]).then(|| code * n + pairs[d][0] as usize))
     }
 
     /// The unit-edge colours of each side of `q` (border sides 0: folded into the cells).
@@ -245,71 +292,59 @@ impl<'p, 'a> Solver<'p, 'a> {
 
     /// Four cells: min over the internal edges iT (TL | TR), iR (TR / BR), iB (BL | BR),
     /// iL (TL / BL). Returns the cost and the minimising (iL, iT, iR, iB).
-    fn cells_cycle(&self, cycle: &CellCycle, pairs: &[[u8; 2]; 4]) -> (f32, [u8; 4]) {
+    ///
+    /// The cycle splits at iL and iR into the top pair (min over iT) and the bottom pair (min
+    /// over iB), each kept per outer colouring (see [`CellCycle`]).
+    fn cells_cycle(&self, cycle: &mut CellCycle, pairs: &[[u8; 2]; 4]) -> (f32, [u8; 4]) {
         let n = self.p.n;
         let nn = n * n;
-        // Each cell's cost over its two internal edges (cycle order), given its outer edges.
+        // Each cell's outer edges (TL, TR, BL, BR) as an index in 0..n^2.
         let outer = [
-            (pairs[N][0], pairs[W][0]),
-            (pairs[N][1], pairs[E][0]),
-            (pairs[E][1], pairs[S][1]),
-            (pairs[S][0], pairs[W][1]),
+            pairs[N][0] as usize * n + pairs[W][0] as usize,
+            pairs[N][1] as usize * n + pairs[E][0] as usize,
+            pairs[S][0] as usize * n + pairs[W][1] as usize,
+            pairs[E][1] as usize * n + pairs[S][1] as usize,
         ];
-        let [m_tl, m_tr, m_br, m_bl] =
-            [0, 1, 2, 3].map(|i| &cycle.tables[i][(outer[i].0 as usize * n + outer[i].1 as usize) * nn..][..nn]);
-        let mut best = (f32::INFINITY, [0u8; 4]);
-        // P1[iL][iR] = min_iT TL(iL, iT) + TR(iT, iR); then BR(iR, iB) and BL(iB, iL).
-        for il in 0..n {
-            let mut p1 = [(f32::INFINITY, 0usize); MAX_COLORS];
-            for it in 0..n {
-                let ctl = m_tl[il * n + it];
-                for (ir, slot) in p1.iter_mut().enumerate().take(n) {
-                    let c = ctl + m_tr[it * n + ir];
-                    if c < slot.0 {
-                        *slot = (c, it);
-                    }
-                }
-            }
-            for ib in 0..n {
-                let cbl = m_bl[ib * n + il];
-                for ir in 0..n {
-                    let c = p1[ir].0 + m_br[ir * n + ib] + cbl;
-                    if c < best.0 {
-                        best = (c, [il as u8, p1[ir].1 as u8, ir as u8, ib as u8]);
-                    }
-                }
+        let CellCycle { tables, top, bottom } = cycle;
+        let table = |i: usize| &tables[i][outer[i] * nn..][..nn];
+        let top = top[outer[0] * nn + outer[1]].get_or_insert_with(|| pair_min(n, table(0), table(1)));
+        let bottom = bottom[outer[2] * nn + outer[3]].get_or_insert_with(|| pair_min(n, table(2), table(3)));
+        let mut best = (f32::INFINITY, 0);
+        for (j, (t, b)) in top.iter().zip(bottom.iter()).take(nn).enumerate() {
+            let c = t.0 + b.0;
+            if c < best.0 {
+                best = (c, j);
             }
         }
-        best
+        let (il, ir) = (best.1 / n, best.1 % n);
+        (best.0, [il as u8, top[best.1].1, ir as u8, bottom[best.1].1])
     }
 
-    /// The folded tables of a quadrant's cells reordered for [`Self::cells_cycle`]: TL, TR, BR, BL,
-    /// each indexed by (outer edge 0, outer edge 1, internal edge a, internal edge b).
+    /// The folded tables of a quadrant's cells reordered for [`Self::cells_cycle`] (see
+    /// [`CellCycle`]).
     fn cell_cycle(&self, q: Quadrant) -> CellCycle {
         let n = self.p.n;
         let (tl, tr, bl, br) = self.cell_ids(q);
-        // (cell, tuple of (o0, o1, a, b)) for TL (N, W, iL, iT), TR (N, E, iT, iR),
-        // BR (E, S, iR, iB), BL (S, W, iB, iL).
-        let layout: [(usize, fn(u8, u8, u8, u8) -> [u8; 4]); 4] = [
-            (tl, |o0, o1, a, b| [o0, b, a, o1]),
-            (tr, |o0, o1, a, b| [o0, o1, b, a]),
-            (br, |o0, o1, a, b| [a, o0, o1, b]),
-            (bl, |o0, o1, a, b| [b, a, o0, o1]),
-        ];
-        let tables = layout.map(|(c, tuple)| {
+        // Per cell: the stride in its tuple index (north n^3, east n^2, south n, west 1) of o0,
+        // o1, a and b: TL (N, W, iL = S, iT = E), TR (N, E, iT = W, iR = S), BL (S, W, iL = N,
+        // iB = E), BR (E, S, iB = W, iR = N).
+        let (n1, n2, n3) = (n, n * n, n * n * n);
+        let layout = [(tl, [n3, 1, n1, n2]), (tr, [n3, n2, 1, n1]), (bl, [n1, 1, n3, n2]), (br, [n2, n1, 1, n3])];
+        let tables = layout.map(|(c, [s0, s1, sa, sb])| {
+            let folded = &self.folded[c * self.nt..][..self.nt];
             let mut t = Vec::with_capacity(self.nt);
-            for o0 in 0..n as u8 {
-                for o1 in 0..n as u8 {
-                    for a in 0..n as u8 {
-                        for b in 0..n as u8 {
-                            t.push(self.folded[c * self.nt + Self::index(n, tuple(o0, o1, a, b))]);
+            for o0 in 0..n {
+                for o1 in 0..n {
+                    for a in 0..n {
+                        for b in 0..n {
+                            t.push(folded[o0 * s0 + o1 * s1 + a * sa + b * sb]);
                         }
                     }
                 }
             }
             t
         });
-        CellCycle { tables }
+        CellCycle { tables, top: vec![None; self.nt], bottom: vec![None; self.nt] }
     }
 
     /// Local cell indices of the quadrant's TL, TR, BL, BR cells.
@@ -319,31 +354,26 @@ impl<'p, 'a> Solver<'p, 'a> {
         (tl, tl + 1, tl + b, tl + b + 1)
     }
 
-    /// The 2 x 2 piece on `q` when its cross pairs are uniform: (cost, side tuple).
-    fn piece(&self, q: Quadrant, cross: &[usize], pairs: &[[u8; 2]; 4]) -> Option<(f32, usize)> {
-        let table = self.p.quad[self.quad_index(q)]?;
-        if cross.iter().any(|&d| pairs[d][0] != pairs[d][1]) {
-            return None;
-        }
+    /// The 2 x 2 piece on `q` for each colouring of its cross sides (see [`Self::uniform_code`]):
+    /// its least cost over the colours of its border sides, and the side tuple attaining it (the
+    /// lowest on ties); `None` where no piece may go or none has those sides.
+    fn piece_table(&self, q: Quadrant, cross: &[usize]) -> Vec<Option<(f32, usize)>> {
         let n = self.p.n;
-        let border: Vec<usize> = (0..4).filter(|&d| self.on_border(q, d)).collect();
-        let mut best: Option<(f32, usize)> = None;
-        // Only the border sides' colours are free.
-        for combo in 0..n.pow(border.len() as u32) {
-            let mut sides = [0u8; 4];
-            for &d in cross {
-                sides[d] = pairs[d][0];
+        let mut best = vec![None; n.pow(cross.len() as u32)];
+        let Some(table) = self.p.quad[self.quad_index(q)] else { return best };
+        let mut unary = [[0f32; MAX_COLORS]; 4];
+        for d in (0..4).filter(|&d| self.on_border(q, d)) {
+            for (c, u) in unary[d].iter_mut().enumerate().take(n) {
+                *u = self.side_unary(q, d, c);
             }
-            let (mut rest, mut c) = (combo, self.p.lambda);
-            for &d in &border {
-                sides[d] = (rest % n) as u8;
-                rest /= n;
-                c += self.side_unary(q, d, sides[d] as usize);
-            }
-            let t = Self::index(n, sides);
-            c += table[t];
-            if best.is_none_or(|(b, bt)| c < b || (c == b && t < bt)) {
-                best = Some((c, t));
+        }
+        for (t, &e) in table.iter().enumerate().filter(|(_, e)| e.is_finite()) {
+            let sides = Self::slots(n, t);
+            let c = e + self.p.lambda + (0..4).map(|d| unary[d][sides[d] as usize]).sum::<f32>();
+            let code = cross.iter().fold(0, |code, &d| code * n + sides[d] as usize);
+            let slot: &mut Option<(f32, usize)> = &mut best[code];
+            if slot.is_none_or(|(b, _)| c < b) {
+                *slot = Some((c, t));
             }
         }
         best
@@ -405,7 +435,7 @@ impl<'p, 'a> Solver<'p, 'a> {
     }
 
     /// Writes the optimum of quadrant `q` for cross combination `combo` into `out`.
-    fn set_quadrant(&self, q: Quadrant, table: &QuadTable, combo: usize, out: &mut BlockSolution) {
+    fn set_quadrant(&self, q: Quadrant, table: &mut QuadTable, combo: usize, out: &mut BlockSolution) {
         let (n, b) = (self.p.n, self.p.b);
         let pairs = self.pairs(&table.cross, combo);
         for &d in &table.cross {
@@ -414,7 +444,8 @@ impl<'p, 'a> Solver<'p, 'a> {
             }
         }
         if table.cost[combo].1 {
-            let (_, tuple) = self.piece(q, &table.cross, &pairs).expect("the piece attains the quadrant's cost");
+            let code = Self::uniform_code(n, &table.cross, &pairs).expect("a piece has uniform sides");
+            let (_, tuple) = table.piece[code].expect("the piece attains the quadrant's cost");
             let sides = Self::slots(n, tuple);
             for d in (0..4).filter(|&d| self.on_border(q, d)) {
                 for i in 0..2 {
@@ -424,7 +455,7 @@ impl<'p, 'a> Solver<'p, 'a> {
             out.pieces.push((q.ox, q.oy, 2, tuple));
             return;
         }
-        let (_, [il, it, ir, ib]) = self.cells_cycle(&self.cell_cycle(q), &pairs);
+        let (_, [il, it, ir, ib]) = self.cells_cycle(&mut table.cycle, &pairs);
         out.v[q.oy * (b + 1) + q.ox + 1] = it;
         out.v[(q.oy + 1) * (b + 1) + q.ox + 1] = ib;
         out.h[(q.oy + 1) * b + q.ox] = il;
@@ -472,6 +503,26 @@ impl<'p, 'a> Solver<'p, 'a> {
             Self::put(out, slots[d], best.1[d]);
         }
     }
+}
+
+/// The least cost of a pair of cells that share one internal edge m, for each pair (a, c) of
+/// their other internal edges: `[a * n + c] = min_m first[a * n + m] + second[m * n + c]`, with
+/// the m attaining it (the first on ties).
+fn pair_min(n: usize, first: &[f32], second: &[f32]) -> PairMin {
+    let mut out = [(f32::INFINITY, 0); MAX_COLORS * MAX_COLORS];
+    for a in 0..n {
+        let row = &mut out[a * n..][..n];
+        for m in 0..n {
+            let f = first[a * n + m];
+            for (slot, &s) in row.iter_mut().zip(&second[m * n..][..n]) {
+                let v = f + s;
+                if v < slot.0 {
+                    *slot = (v, m as u8);
+                }
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -706,6 +757,74 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(4);
         for _ in 0..2 {
             check(&Owned::random(&mut rng, 2, 4, 0));
+        }
+    }
+
+    /// The least cost of quadrant `q` of a 4 x 4 block with its cross sides coloured `pairs`, by
+    /// enumerating its internal edges and the unit edges of its border sides (four cells, from
+    /// the problem's own cell and unary costs), and its 2 x 2 piece.
+    fn brute_quadrant(p: &BlockProblem, q: Quadrant, cross: &[usize], pairs: &[[u8; 2]; 4]) -> f32 {
+        let (n, b) = (p.n, p.b);
+        let nt = n.pow(4);
+        let border: Vec<usize> = (0..4).filter(|d| !cross.contains(d)).collect();
+        // Unit edges of a border side d, at position i: its place along the block's side.
+        let pos = |d: usize, i: usize| if d == N || d == S { q.ox + i } else { q.oy + i };
+        let unary = |d: usize, i: usize, c: u8| p.unary[(d * b + pos(d, i)) * MAX_COLORS + c as usize];
+        let mut best = f32::INFINITY;
+        let free = 4 + 2 * border.len();
+        for code in 0..n.pow(free as u32) {
+            let digit = |e: usize| ((code / n.pow(e as u32)) % n) as u8;
+            let (il, it, ir, ib) = (digit(0), digit(1), digit(2), digit(3));
+            let mut sides = *pairs;
+            let mut cost = 0.0;
+            for (j, &d) in border.iter().enumerate() {
+                sides[d] = [digit(4 + 2 * j), digit(5 + 2 * j)];
+                cost += unary(d, 0, sides[d][0]) + unary(d, 1, sides[d][1]);
+            }
+            let cells = [
+                (q.oy * b + q.ox, [sides[N][0], it, il, sides[W][0]]),
+                (q.oy * b + q.ox + 1, [sides[N][1], sides[E][0], ir, it]),
+                ((q.oy + 1) * b + q.ox, [il, ib, sides[S][0], sides[W][1]]),
+                ((q.oy + 1) * b + q.ox + 1, [ir, sides[E][1], sides[S][1], ib]),
+            ];
+            cost += cells.iter().map(|&(c, t)| p.cell[c * nt + tuple(n, t)]).sum::<f32>();
+            best = best.min(cost);
+        }
+        let table = p.quad[(q.oy / 2) * 2 + q.ox / 2];
+        if let Some(table) = table.filter(|_| cross.iter().all(|&d| pairs[d][0] == pairs[d][1])) {
+            for code in 0..n.pow(border.len() as u32) {
+                let mut t = [pairs[N][0], pairs[E][0], pairs[S][0], pairs[W][0]];
+                let mut cost = p.lambda;
+                for (j, &d) in border.iter().enumerate() {
+                    t[d] = ((code / n.pow(j as u32)) % n) as u8;
+                    cost += unary(d, 0, t[d]) + unary(d, 1, t[d]);
+                }
+                best = best.min(cost + table[tuple(n, t)]);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn quadrant_tables_match_brute_force_with_three_colours() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for case in 0..3 {
+            let o = Owned::random(&mut rng, 3, 4, [16, 10, 4][case]);
+            let p = o.problem();
+            let solver = Solver::new(&p);
+            for (ox, oy) in [(0, 0), (2, 0), (0, 2), (2, 2)] {
+                let q = Quadrant { ox, oy };
+                let table = solver.quadrant(q);
+                assert_eq!(table.cost.len(), 81);
+                for (combo, &(cost, _)) in table.cost.iter().enumerate() {
+                    let pairs = solver.pairs(&table.cross, combo);
+                    let brute = brute_quadrant(&p, q, &table.cross, &pairs);
+                    assert!(
+                        (cost - brute).abs() <= 1e-4 * brute.max(1.0),
+                        "case {case}, quadrant ({ox}, {oy}), cross {pairs:?}: {cost} vs brute force {brute}"
+                    );
+                }
+            }
         }
     }
 }
