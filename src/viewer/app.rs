@@ -49,6 +49,8 @@ struct Pending {
     since: Instant,
     /// The tiling's own time, once its result arrived.
     tiling: Option<Duration>,
+    /// The preview tiling's own time, from its arrival until a frame draws it.
+    preview: Option<Duration>,
 }
 
 pub struct Viewer {
@@ -207,7 +209,7 @@ impl Viewer {
     pub fn submit(&mut self) {
         let Some(input) = self.input.clone() else { return };
         self.generation += 1;
-        self.pending = Some(Pending { since: Instant::now(), tiling: None });
+        self.pending = Some(Pending { since: Instant::now(), tiling: None, preview: None });
         self.worker.tile(self.generation, input, self.params.clone());
         self.start_sweep();
     }
@@ -273,8 +275,9 @@ impl Viewer {
     fn handle(&mut self, reply: Reply) {
         match reply {
             Reply::Tiled { generation, preview, scene, times, device } if generation == self.generation => {
-                if !preview && let Some(p) = &mut self.pending {
-                    p.tiling = Some(times.iter().map(|t| t.1).sum());
+                if let Some(p) = &mut self.pending {
+                    let took = Some(times.iter().map(|t| t.1).sum());
+                    if preview { p.preview = took } else { p.tiling = took }
                 }
                 self.device = device;
                 self.show(scene, preview, times);
@@ -360,6 +363,18 @@ impl Viewer {
                 "wangfab view: frame {}: ui {:.2} ms, {since:.1} ms since the last frame{render}",
                 self.frames,
                 (now - start).as_secs_f64() * 1e3
+            );
+        }
+        // The preview of the latest change arrived, and this frame drew it.
+        if self.preview
+            && let Some(p) = self.pending.as_mut()
+            && let Some(took) = p.preview.take()
+            && self.log_timing
+        {
+            println!(
+                "wangfab view: change -> preview displayed {:.1} ms (preview tiling {:.1} ms)",
+                (now - p.since).as_secs_f64() * 1e3,
+                took.as_secs_f64() * 1e3
             );
         }
         // The full result of the latest change arrived, and this frame drew it.
