@@ -1,6 +1,6 @@
-//! The rate-distortion tiler (issue 12) on the CPU path: a fixed-lambda tiling at 100^2 cells,
-//! a budgeted tiling (`--target-pieces --max-types 90`, tile set with two variants prebuilt) at
-//! 100^2 and 1000^2 cells, beside the paper's psi pipeline at the same piece budget.
+//! The rate-distortion tiler (issue 12) on the CPU path: one block step, a fixed-lambda tiling at
+//! 100^2 cells, a budgeted tiling (`--target-pieces --max-types 90`, tile set with two variants
+//! prebuilt) at 100^2 and 1000^2 cells, beside the paper's psi pipeline at the same piece budget.
 //! Run with `cargo bench --bench rate_distortion` (the 1000^2 group takes several minutes).
 
 use std::path::Path;
@@ -11,7 +11,7 @@ use wangfab::density::{DensityMap, LoadOptions, Mapping, RangeMode, density_map,
 use wangfab::matching::CpuScorer;
 use wangfab::tileset::generate::Generator;
 use wangfab::tileset::{TileSet, TileSetParams};
-use wangfab::tiling::rd::{Aim, tile_rd};
+use wangfab::tiling::rd::{Aim, BlockProblem, MAX_COLORS, solve_block, tile_rd};
 use wangfab::tiling::{MultiScaleOptions, PsiTarget, Strategy, search_psi};
 
 fn set(variants: usize) -> TileSet {
@@ -25,6 +25,28 @@ fn map(set: &TileSet, cols: usize) -> (DensityMap, Mapping) {
     let field = load_field(&path, LoadOptions::default()).unwrap();
     let mapping = Mapping { mode: RangeMode::Linear, range: set.params.density_range };
     (density_map(&field, cols, cols, mapping), mapping)
+}
+
+/// One 4x4 block with 3 colours, every border edge free and a 2x2 and a 4x4 piece possible
+/// everywhere (fixed pseudo-random costs): the step every descent repeats, 62500 times a sweep at
+/// 1000^2.
+fn block(c: &mut Criterion) {
+    let (n, b, tuples) = (3, 4, 81);
+    let cost = |i: usize, scale: f32| ((i * 7919 + 13) % 1009) as f32 / 1009.0 * scale;
+    let cell: Vec<f32> = (0..b * b * tuples).map(|i| cost(i, 1.0)).collect();
+    let unary: Vec<f32> = (0..4 * b * MAX_COLORS).map(|i| cost(i + 5, 0.5)).collect();
+    let pieces: Vec<Vec<f32>> = (0..5).map(|q| (0..tuples).map(|t| cost(q * tuples + t + 17, 2.0)).collect()).collect();
+    let problem = BlockProblem {
+        n,
+        b,
+        lambda: 0.05,
+        cell: &cell,
+        unary: &unary,
+        quad: [Some(&pieces[0]), Some(&pieces[1]), Some(&pieces[2]), Some(&pieces[3])],
+        whole: Some(&pieces[4]),
+    };
+    let (h, v) = (vec![0u8; (b + 1) * b], vec![0u8; b * (b + 1)]);
+    c.bench_function("rate-distortion block step 4x4, 3 colours", |bench| bench.iter(|| solve_block(&problem, &h, &v)));
 }
 
 fn small(c: &mut Criterion) {
@@ -60,5 +82,5 @@ fn large(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, small, large);
+criterion_group!(benches, block, small, large);
 criterion_main!(benches);
