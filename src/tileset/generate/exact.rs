@@ -15,7 +15,6 @@ use super::Problem;
 pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
     let states = n.pow(k as u32 + 1);
     let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
-    let digit = |s: usize, d: usize| (s / pow[d]) % n;
     // The digits of every state, `digits[s * (k + 1) + d]` (counted up, least significant
     // first), read in the inner loop instead of dividing there.
     let mut digits = vec![0u8; states * (k + 1)];
@@ -76,7 +75,8 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
         let (_, j) = (cell / k, cell % k);
         let prev = back_state[cell * states + s] as usize;
         let choice = back_choice[cell * states + s] as usize;
-        cells[cell] = [digit(prev, j) as u8, (choice / n) as u8, (choice % n) as u8, digit(prev, k) as u8];
+        let at = |d: usize| digits[prev * (k + 1) + d];
+        cells[cell] = [at(j), (choice / n) as u8, (choice % n) as u8, at(k)];
         s = prev;
     }
     Some((total, cells))

@@ -196,7 +196,8 @@ impl<'p, 'a> Solver<'p, 'a> {
                         for s2 in 0..n {
                             for s3 in 0..n {
                                 let cost = cell[t] + unary[N][s0] + unary[E][s1] + unary[S][s2] + unary[W][s3];
-                                let k = ((s0 * keep[N] * n + s1 * keep[E]) * n + s2 * keep[S]) * n + s3 * keep[W];
+                                let key = [s0 * keep[N], s1 * keep[E], s2 * keep[S], s3 * keep[W]];
+                                let k = Self::index(n, key.map(|d| d as u8));
                                 if cost < out[k] {
                                     out[k] = cost;
                                 }
