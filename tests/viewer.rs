@@ -41,6 +41,10 @@ fn main() -> ExitCode {
             "the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does",
             the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does,
         ),
+        (
+            "the_window_renderer_draws_what_the_snapshot_renderer_draws",
+            the_window_renderer_draws_what_the_snapshot_renderer_draws,
+        ),
         ("every_view_shows_the_true_tone_at_every_zoom", every_view_shows_the_true_tone_at_every_zoom),
         ("the_view_fits_until_the_user_zooms_and_keys_zoom", the_view_fits_until_the_user_zooms_and_keys_zoom),
         ("dragging_the_split_divider_moves_it_not_the_view", dragging_the_split_divider_moves_it_not_the_view),
@@ -318,6 +322,27 @@ fn the_gpu_choice_tiles_on_the_window_device_as_the_cpu_does(_: &Arc<GpuContext>
     let v = viewer_with(&window, Params { cols: 16, ..Params::default() });
     let mut h = harness(window, v);
     h.render().expect("a frame");
+}
+
+/// egui-wgpu as `wangfab view` runs it (its default options: hardware texture filtering,
+/// dithering) draws the frame that the snapshots' renderer (manual filtering) draws. The shader's
+/// choice between the two is a pipeline constant in vendor/egui-wgpu (PATCH.md says why).
+fn the_window_renderer_draws_what_the_snapshot_renderer_draws(_: &Arc<GpuContext>) {
+    let frame = |options| {
+        let window = create_render_state(default_wgpu_setup(), options);
+        let v = viewer_with(&window, Params { cols: 48, ..Params::default() });
+        harness(window, v).render().expect("a frame")
+    };
+    let (window, snapshot) = (frame(RendererOptions::default()), frame(RendererOptions::PREDICTABLE));
+    assert_eq!(window.dimensions(), snapshot.dimensions());
+    let channel = |a: u8, b: u8| a.abs_diff(b);
+    let far = window.pixels().zip(snapshot.pixels()).filter(|(a, b)| (0..3).any(|c| channel(a[c], b[c]) > 8)).count();
+    let total = (window.width() * window.height()) as usize;
+    // Text is filtered by the hardware in one and by hand in the other: a few edge pixels differ.
+    assert!(far * 200 < total, "{far} of {total} pixels differ by more than 8 levels");
+    // The frame is drawn: the halftone's black and white are both on screen.
+    let greys: std::collections::HashSet<u8> = window.pixels().map(|p| p[0]).collect();
+    assert!(greys.contains(&0) && greys.contains(&255), "{} grey levels", greys.len());
 }
 
 /// The mean light of the screen pixels over the grid in `pane` against the light of the cells

@@ -9,7 +9,7 @@ use egui::{Color32, Rect, Sense, Ui, pos2};
 
 use super::brick::BrickEditor;
 use super::browse::Browser;
-use super::canvas::Canvas;
+use super::canvas::{Canvas, uncovered, whole_pixels};
 use super::export::{write_board_files, write_cut_files, write_image, write_plan_files};
 use super::hover::describe;
 use super::params::Params;
@@ -338,10 +338,28 @@ impl Viewer {
             },
         );
         self.panel_open = open;
-        egui::CentralPanel::default().show(ui, |ui| match self.mode {
-            Mode::Halftone => self.central(ui),
-            Mode::Brick => self.brick.canvas(ui),
-        });
+        // The panel's background only where the canvas leaves it showing: each layer over a pixel
+        // is shaded again, on the CPU under lavapipe.
+        let panel = ui.available_rect_before_wrap();
+        let background = ui.painter().add(egui::Shape::Noop);
+        let frame = egui::Frame::central_panel(ui.style()).fill(Color32::TRANSPARENT);
+        let painted = egui::CentralPanel::default()
+            .frame(frame)
+            .show(ui, |ui| match self.mode {
+                Mode::Halftone => self.central(ui),
+                Mode::Brick => {
+                    self.brick.canvas(ui);
+                    None
+                }
+            })
+            .inner;
+        let fill = ui.visuals().panel_fill;
+        let painted = painted.map(|r| whole_pixels(r, ui.pixels_per_point()));
+        let rects = uncovered(panel, painted.as_slice());
+        ui.painter().set(
+            background,
+            egui::Shape::Vec(rects.into_iter().map(|r| egui::Shape::rect_filled(r, 0.0, fill)).collect()),
+        );
 
         if self.running() {
             // The progress bar moves while the job runs; its reply wakes the window too.
@@ -564,7 +582,8 @@ impl Viewer {
         }
     }
 
-    fn central(&mut self, ui: &mut Ui) {
+    /// The view buttons and the canvas; returns the canvas's rectangle when it painted all of it.
+    fn central(&mut self, ui: &mut Ui) -> Option<Rect> {
         ui.horizontal(|ui| {
             for v in View::ALL {
                 if ui.selectable_label(self.layout == Layout::Single && self.view == v, v.name()).clicked() {
@@ -606,7 +625,7 @@ impl Viewer {
                 egui::FontId::proportional(16.0),
                 Color32::GRAY,
             );
-            return;
+            return None;
         };
         // The rectangles the camera maps into, and which view each shows.
         let panes: Vec<(Rect, View)> = match self.layout {
@@ -629,24 +648,36 @@ impl Viewer {
         }
         self.zoom_keys(ui, pane);
         let painter = ui.painter_at(rect);
-        painter.rect_filled(rect, 0.0, Color32::from_gray(60));
-        match self.layout {
+        // Grey where no texture lies, set once the textures say what they covered.
+        let background = painter.add(egui::Shape::Noop);
+        let grid = (scene.cols(), scene.rows());
+        let covered: Vec<Rect> = match self.layout {
             Layout::Split(f) => {
                 self.canvas.prepare(ui, &scene, self.scene_id, View::Target, rect);
                 self.canvas.prepare(ui, &scene, self.scene_id, View::Halftone, rect);
                 let x = rect.min.x + f * rect.width();
-                let grid = (scene.cols(), scene.rows());
-                self.canvas.paint(ui, View::Target, rect, rect, grid);
-                self.canvas.paint(ui, View::Halftone, rect, Rect::from_min_max(rect.min, pos2(x, rect.max.y)), grid);
+                let (halftone, target) = (
+                    Rect::from_min_max(rect.min, pos2(x, rect.max.y)),
+                    Rect::from_min_max(pos2(x, rect.min.y), rect.max),
+                );
+                let covered = [
+                    self.canvas.paint(ui, View::Halftone, rect, halftone, grid),
+                    self.canvas.paint(ui, View::Target, rect, target, grid),
+                ];
                 painter.line_segment([pos2(x, rect.min.y), pos2(x, rect.max.y)], (2.0, Color32::from_rgb(220, 40, 40)));
+                covered.into_iter().flatten().collect()
             }
-            _ => {
-                for &(r, v) in &panes {
+            _ => panes
+                .iter()
+                .filter_map(|&(r, v)| {
                     self.canvas.prepare(ui, &scene, self.scene_id, v, r);
-                    self.canvas.paint(ui, v, r, r, (scene.cols(), scene.rows()));
-                }
-            }
-        }
+                    self.canvas.paint(ui, v, r, r, grid)
+                })
+                .collect(),
+        };
+        let grey =
+            uncovered(rect, &covered).into_iter().map(|r| egui::Shape::rect_filled(r, 0.0, Color32::from_gray(60)));
+        painter.set(background, egui::Shape::Vec(grey.collect()));
         if let Some(why) = self.canvas.fallback.take() {
             self.status = why;
         }
@@ -663,6 +694,7 @@ impl Viewer {
             }
         }
         self.hover = hovered.map(|(c, r)| describe(&scene, c, r));
+        Some(rect)
     }
 }
 

@@ -190,6 +190,41 @@ pub fn plan_region(visible: Region, cols: usize, rows: usize, zoom: f32, ppp: f3
     (region, scale)
 }
 
+/// The physical pixels that `r` covers whole (a partly covered pixel at its edge blends with what
+/// lies under it, so a background must lie there too).
+pub fn whole_pixels(r: Rect, ppp: f32) -> Rect {
+    Rect::from_min_max((r.min * ppp).ceil() / ppp, (r.max * ppp).floor() / ppp)
+}
+
+/// The parts of `outer` that no rectangle of `covered` overlaps, as disjoint rectangles.
+///
+/// Each screen pixel is shaded once per layer drawn over it, and lavapipe shades on the CPU; so
+/// backgrounds are painted only where the textures on top leave gaps.
+pub fn uncovered(outer: Rect, covered: &[Rect]) -> Vec<Rect> {
+    let mut left = vec![outer];
+    for c in covered {
+        left = left
+            .into_iter()
+            .flat_map(|a| {
+                let i = a.intersect(*c);
+                if !i.is_positive() {
+                    return vec![a];
+                }
+                [
+                    Rect::from_min_max(a.min, pos2(a.max.x, i.min.y)),
+                    Rect::from_min_max(pos2(a.min.x, i.max.y), a.max),
+                    Rect::from_min_max(pos2(a.min.x, i.min.y), pos2(i.min.x, i.max.y)),
+                    Rect::from_min_max(pos2(i.max.x, i.min.y), pos2(a.max.x, i.max.y)),
+                ]
+                .into_iter()
+                .filter(|r| r.is_positive())
+                .collect()
+            })
+            .collect();
+    }
+    left
+}
+
 impl Canvas {
     /// A canvas whose halftone tiles are supersampled on `coverage`.
     pub fn new(coverage: Box<dyn Coverage>) -> Canvas {
@@ -278,9 +313,10 @@ impl Canvas {
     }
 
     /// Paints `view`'s texture where its cells lie in `rect` (clipped to `clip` and to the grid:
-    /// a last block of cells that the grid cuts short is drawn cut short).
-    pub fn paint(&self, ui: &Ui, view: View, rect: Rect, clip: Rect, grid: (usize, usize)) {
-        let Some(l) = self.layers.get(&view) else { return };
+    /// a last block of cells that the grid cuts short is drawn cut short). Returns the screen
+    /// rectangle it covered, if any.
+    pub fn paint(&self, ui: &Ui, view: View, rect: Rect, clip: Rect, grid: (usize, usize)) -> Option<Rect> {
+        let l = self.layers.get(&view)?;
         let r = l.region;
         let size = l.texture.size();
         let (cols, rows) = (l.scale.cells(size[0]), l.scale.cells(size[1]));
@@ -289,6 +325,8 @@ impl Canvas {
         let clip = clip.intersect(self.grid_rect(rect, grid.0, grid.1));
         let uv = Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0));
         ui.painter().with_clip_rect(clip).image(l.texture.id(), Rect::from_min_max(min, max), uv, Color32::WHITE);
+        Some(whole_pixels(Rect::from_min_max(min, max).intersect(clip), ui.pixels_per_point()))
+            .filter(|r| r.is_positive())
     }
 
     /// The cell under `pos`, if inside the grid.
@@ -347,6 +385,34 @@ mod tests {
 
     /// Every level is whole pixels per cell or whole cells per pixel; fitting never overflows;
     /// a wheel step always moves, and back again.
+    /// Every point of `outer` lies in exactly one uncovered rectangle, or in a covered one.
+    #[test]
+    fn uncovered_rectangles_tile_what_is_left() {
+        let mut seed = 7u64;
+        let mut next = |m: f32| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 40) as f32 / (1u64 << 24) as f32 * m
+        };
+        for _ in 0..200 {
+            let outer = Rect::from_min_size(pos2(next(50.0), next(50.0)), egui::vec2(next(100.0), next(100.0)));
+            let covered: Vec<Rect> = (0..(next(3.0) as usize + 1))
+                .map(|_| Rect::from_min_size(pos2(next(150.0), next(150.0)), egui::vec2(next(80.0), next(80.0))))
+                .collect();
+            let left = uncovered(outer, &covered);
+            for _ in 0..200 {
+                let p = pos2(outer.min.x + next(outer.width()), outer.min.y + next(outer.height()));
+                let strictly = |r: &Rect| p.x > r.min.x && p.x < r.max.x && p.y > r.min.y && p.y < r.max.y;
+                let on_edge = |r: &Rect| r.contains(p) && !strictly(r);
+                if left.iter().chain(&covered).any(on_edge) {
+                    continue;
+                }
+                let is_covered = covered.iter().any(strictly);
+                let hits = left.iter().filter(|r| strictly(r)).count();
+                assert_eq!(hits, usize::from(!is_covered), "{p:?} in {outer:?}, covered {covered:?}: {left:?}");
+            }
+        }
+    }
+
     #[test]
     fn zoom_levels_map_cells_onto_whole_pixels() {
         for ppp in [1.0f32, 1.5, 2.0] {
