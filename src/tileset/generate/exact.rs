@@ -9,56 +9,88 @@
 
 use super::Problem;
 
+/// A path cost no colouring reaches: the cells past the threshold cost this, and every sum with
+/// it stays above it (sums of real costs stay far below: 16 cells of at most `u32::MAX`).
+const UNREACHED: u64 = u64::MAX >> 2;
+
 /// Least-sum colouring of a k x k tile with `n` colours and sides `sides` (north, east, south,
 /// west) with every cell cost `err[cell][tuple index]` at most `m`, or `None` when no colouring
 /// fits. Exact: a shortest path over the frontier states (see the module docs).
+///
+/// A cell's step reads two digits of the state (the edge above it and the edge to its west) and
+/// writes two (its south and east edges); the others pass through. So the states are visited in
+/// groups that share the untouched digits: each group's `n^2` states step onto the same `n^2`
+/// (or fewer) successors, through one table of step costs per cell, kept in registers. Within a
+/// group the states come in increasing index, so ties resolve to the lowest predecessor, as in a
+/// plain scan of the states.
 pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
     let states = n.pow(k as u32 + 1);
     let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
-    // The digits of every state, `digits[s * (k + 1) + d]` (counted up, least significant
-    // first), read in the inner loop instead of dividing there.
-    let mut digits = vec![0u8; states * (k + 1)];
-    for s in 1..states {
-        let (done, this) = digits.split_at_mut(s * (k + 1));
-        this[..=k].copy_from_slice(&done[(s - 1) * (k + 1)..]);
-        for d in this[..=k].iter_mut() {
-            *d += 1;
-            if (*d as usize) < n {
-                break;
-            }
-            *d = 0;
-        }
-    }
     let [north, east, south, west] = sides.map(|c| c as usize);
     let start = (0..k).map(|d| north * pow[d]).sum::<usize>() + west * pow[k];
-    let mut dp = vec![u64::MAX; states];
-    let mut next = vec![u64::MAX; states];
+    let mut dp = vec![UNREACHED; states];
+    let mut next = vec![UNREACHED; states];
     dp[start] = 0;
     let mut back_state = vec![u32::MAX; k * k * states];
     let mut back_choice = vec![0u8; k * k * states];
-    let all: Vec<usize> = (0..n).collect();
+    // The step's choices (east, south) and, per choice, its successor's offset within the group.
+    let mut choices: Vec<(usize, usize)> = Vec::with_capacity(n * n);
+    let mut offsets: Vec<usize> = Vec::with_capacity(n * n);
+    // Step costs, `step[(w * n + h) * choices + t]`: cell cost of north h, west w and choice t.
+    let mut step: Vec<u64> = Vec::with_capacity(n.pow(4));
+    // One group's least cost and predecessor per choice.
+    let (mut best, mut from): (Vec<u64>, Vec<u32>) = (Vec::new(), Vec::new());
     for cell in 0..k * k {
         let (i, j) = (cell / k, cell % k);
-        let es: &[usize] = if j + 1 == k { std::slice::from_ref(&east) } else { &all };
-        let ss: &[usize] = if i + 1 == k { std::slice::from_ref(&south) } else { &all };
+        let last_col = j + 1 == k;
+        choices.clear();
+        for e in if last_col { east..east + 1 } else { 0..n } {
+            for so in if i + 1 == k { south..south + 1 } else { 0..n } {
+                choices.push((e, so));
+            }
+        }
+        offsets.clear();
+        offsets.extend(choices.iter().map(|&(e, so)| so * pow[j] + if last_col { west } else { e } * pow[k]));
         let cost_of = &err[cell];
-        next.fill(u64::MAX);
-        for (s, &cost) in dp.iter().enumerate().filter(|(_, c)| **c != u64::MAX) {
-            let (hj, w) = (digits[s * (k + 1) + j] as usize, digits[s * (k + 1) + k] as usize);
-            let base = s - hj * pow[j] - w * pow[k];
-            for &e in es {
-                let v_next = if j + 1 == k { west } else { e };
-                for &so in ss {
-                    let c = cost_of[((hj * n + e) * n + so) * n + w];
-                    if c > m {
+        step.clear();
+        for w in 0..n {
+            for h in 0..n {
+                step.extend(choices.iter().map(|&(e, so)| {
+                    let c = cost_of[((h * n + e) * n + so) * n + w];
+                    if c > m { UNREACHED } else { c as u64 }
+                }));
+            }
+        }
+        let t_len = choices.len();
+        best.resize(t_len, UNREACHED);
+        from.resize(t_len, u32::MAX);
+        next.fill(UNREACHED);
+        // Groups: every state with digits j and k zero; its members add h pow[j] + w pow[k].
+        let (below, above) = (pow[j], pow[j + 1]);
+        let bases = (0..pow[k] / above).flat_map(|hi| (0..below).map(move |lo| hi * above + lo));
+        for base in bases {
+            best.fill(UNREACHED);
+            for w in 0..n {
+                for h in 0..n {
+                    let s = base + h * pow[j] + w * pow[k];
+                    let cost = dp[s];
+                    if cost >= UNREACHED {
                         continue;
                     }
-                    let ns = base + so * pow[j] + v_next * pow[k];
-                    if cost + (c as u64) < next[ns] {
-                        next[ns] = cost + c as u64;
-                        back_state[cell * states + ns] = s as u32;
-                        back_choice[cell * states + ns] = (e * n + so) as u8;
+                    let row = &step[(w * n + h) * t_len..][..t_len];
+                    for ((b, f), &r) in best.iter_mut().zip(from.iter_mut()).zip(row) {
+                        if cost + r < *b {
+                            (*b, *f) = (cost + r, s as u32);
+                        }
                     }
+                }
+            }
+            for t in 0..t_len {
+                if best[t] < UNREACHED {
+                    let ns = base + offsets[t];
+                    next[ns] = best[t];
+                    back_state[cell * states + ns] = from[t];
+                    back_choice[cell * states + ns] = (choices[t].0 * n + choices[t].1) as u8;
                 }
             }
         }
@@ -66,17 +98,17 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
     }
     let end = (0..k).map(|d| south * pow[d]).sum::<usize>() + west * pow[k];
     let total = dp[end];
-    if total == u64::MAX {
+    if total >= UNREACHED {
         return None;
     }
     let mut cells = vec![[0u8; 4]; k * k];
     let mut s = end;
     for cell in (0..k * k).rev() {
-        let (_, j) = (cell / k, cell % k);
+        let j = cell % k;
         let prev = back_state[cell * states + s] as usize;
         let choice = back_choice[cell * states + s] as usize;
-        let at = |d: usize| digits[prev * (k + 1) + d];
-        cells[cell] = [at(j), (choice / n) as u8, (choice % n) as u8, at(k)];
+        let digit = |d: usize| ((prev / pow[d]) % n) as u8;
+        cells[cell] = [digit(j), (choice / n) as u8, (choice % n) as u8, digit(k)];
         s = prev;
     }
     Some((total, cells))
