@@ -252,6 +252,63 @@ mod tests {
     use crate::tileset::generate::Request;
     use crate::tileset::{TileSet, TileSetParams};
 
+    /// Every colouring of a k x k tile's internal edges, as cell tuples.
+    fn all_colourings(k: usize, n: usize, sides: [u8; 4]) -> Vec<Vec<[u8; 4]>> {
+        let edges = 2 * k * (k - 1);
+        (0..n.pow(edges as u32))
+            .map(|code| {
+                let digit = |e: usize| ((code / n.pow(e as u32)) % n) as u8;
+                let below = |i: usize, j: usize| if i + 1 == k { sides[2] } else { digit(i * k + j) };
+                let right =
+                    |i: usize, j: usize| if j + 1 == k { sides[1] } else { digit((k - 1) * k + i * (k - 1) + j) };
+                (0..k * k)
+                    .map(|c| {
+                        let (i, j) = (c / k, c % k);
+                        [
+                            if i == 0 { sides[0] } else { below(i - 1, j) },
+                            right(i, j),
+                            below(i, j),
+                            if j == 0 { sides[3] } else { right(i, j - 1) },
+                        ]
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    proptest::proptest! {
+        /// The path search's colouring has the least sum of all colourings whose every cell costs
+        /// at most m, and there is none when it finds none (brute force; k = 2 with 3 colours and
+        /// k = 3 with 2; costs from a small range, so that ties are common).
+        #[test]
+        fn the_bounded_search_is_the_least_sum_under_the_threshold(
+            big in proptest::bool::ANY,
+            sides in proptest::array::uniform4(0u8..3),
+            costs in proptest::collection::vec(0u32..6, 9 * 81),
+            m in 0u32..7,
+        ) {
+            let (k, n): (usize, usize) = if big { (3, 2) } else { (2, 3) };
+            let sides = sides.map(|c| c % n as u8);
+            let err: Vec<Vec<u32>> = costs.chunks(81).take(k * k).map(|c| c[..n.pow(4)].to_vec()).collect();
+            let index = |t: [u8; 4]| t.iter().fold(0, |a, &c| a * n + c as usize);
+            let brute = all_colourings(k, n, sides)
+                .into_iter()
+                .filter_map(|cells| {
+                    let e: Vec<u32> = cells.iter().enumerate().map(|(c, &t)| err[c][index(t)]).collect();
+                    (e.iter().all(|&x| x <= m)).then(|| e.iter().map(|&x| x as u64).sum::<u64>())
+                })
+                .min();
+            let found = bounded_dp(k, n, sides, &err, m);
+            proptest::prop_assert_eq!(found.as_ref().map(|f| f.0), brute);
+            if let Some((sum, cells)) = found {
+                proptest::prop_assert!(super::super::is_consistent(&cells, k, sides));
+                let e: Vec<u32> = cells.iter().enumerate().map(|(c, &t)| err[c][index(t)]).collect();
+                proptest::prop_assert!(e.iter().all(|&x| x <= m));
+                proptest::prop_assert_eq!(e.iter().map(|&x| x as u64).sum::<u64>(), sum);
+            }
+        }
+    }
+
     /// The dynamic programme's alpha E_avg + beta E_max optimum equals brute force (k = 2, 3).
     #[test]
     fn avg_max_optimum_matches_brute_force() {
