@@ -126,21 +126,41 @@ struct Costs<'a, C: CellCost> {
     active_cols: Vec<bool>,
 }
 
-impl<C: CellCost> Costs<'_, C> {
+/// One cell's lookups, its constraints read once for the many edge tuples a strip move tries.
+struct CellAt<'k, C: CellCost> {
+    cost: &'k C,
+    n: usize,
+    c: usize,
+    r: usize,
+    /// Fixed edges (north, east, south, west), [`FREE`] where the optimiser chooses.
+    fixed: [u8; 4],
+    active: bool,
+}
+
+impl<C: CellCost> CellAt<'_, C> {
     #[inline]
-    fn cell(&self, c: usize, r: usize, no: u8, e: u8, so: u8, w: u8) -> f32 {
-        if let Some(k) = self.constraints {
-            let [fno, fe, fso, fw] = k.fixed.tuple(c, r);
-            let clash = |f: u8, x: u8| f != FREE && f != x;
-            if clash(fno, no) || clash(fe, e) || clash(fso, so) || clash(fw, w) {
-                return f32::INFINITY;
-            }
-            if !k.active[r * k.fixed.cols + c] {
-                return 0.0;
-            }
+    fn get(&self, no: u8, e: u8, so: u8, w: u8) -> f32 {
+        let clash = |f: u8, x: u8| f != FREE && f != x;
+        let [fno, fe, fso, fw] = self.fixed;
+        if clash(fno, no) || clash(fe, e) || clash(fso, so) || clash(fw, w) {
+            return f32::INFINITY;
+        }
+        if !self.active {
+            return 0.0;
         }
         let n = self.n;
-        self.cost.cost(c, r, ((no as usize * n + e as usize) * n + so as usize) * n + w as usize)
+        self.cost.cost(self.c, self.r, ((no as usize * n + e as usize) * n + so as usize) * n + w as usize)
+    }
+}
+
+impl<C: CellCost> Costs<'_, C> {
+    #[inline]
+    fn at(&self, c: usize, r: usize) -> CellAt<'_, C> {
+        let (fixed, active) = match self.constraints {
+            Some(k) => (k.fixed.tuple(c, r), k.active[r * k.fixed.cols + c]),
+            None => ([FREE; 4], true),
+        };
+        CellAt { cost: self.cost, n: self.n, c, r, fixed, active }
     }
 
     /// The objective: the sum of the active cells' errors.
@@ -151,7 +171,7 @@ impl<C: CellCost> Costs<'_, C> {
                 (0..g.cols)
                     .map(|c| {
                         let [no, e, so, w] = g.tuple(c, r);
-                        self.cell(c, r, no, e, so, w) as f64
+                        self.at(c, r).get(no, e, so, w) as f64
                     })
                     .sum::<f64>()
             })
@@ -175,10 +195,12 @@ fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u
         if r + 1 < rows {
             let vb = (r + 1) * (cols + 1) + c;
             let (e, so, w) = (g.v[vb + 1], g.h[(r + 2) * cols + c], g.v[vb]);
-            (0..n).for_each(|s| below[s] = k.cell(c, r + 1, s as u8, e, so, w));
+            let cell = k.at(c, r + 1);
+            (0..n).for_each(|s| below[s] = cell.get(s as u8, e, so, w));
         }
         let no = g.h[r * cols + c];
-        t.push(n, &below, |a, b, s| k.cell(c, r, no, b, s, a));
+        let cell = k.at(c, r);
+        t.push(n, &below, |a, b, s| cell.get(no, b, s, a));
     }
     let mut v = vec![0u8; cols + 1];
     solve_chains(cols, 1, n, &t.cost, back, &mut v);
@@ -199,10 +221,12 @@ fn column_strips<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, c0: usize, lanes: usiz
             let mut right = [0f32; 8];
             if c + 1 < cols {
                 let (no, e, so) = (g.h[r * cols + c + 1], g.v[vr + 2], g.h[(r + 1) * cols + c + 1]);
-                (0..n).for_each(|s| right[s] = k.cell(c + 1, r, no, e, so, s as u8));
+                let cell = k.at(c + 1, r);
+                (0..n).for_each(|s| right[s] = cell.get(no, e, so, s as u8));
             }
             let w = g.v[vr];
-            t.push(n, &right, |a, b, e| k.cell(c, r, a, e, b, w));
+            let cell = k.at(c, r);
+            t.push(n, &right, |a, b, e| cell.get(a, e, b, w));
         }
     }
     let mut h = vec![0u8; (rows + 1) * lanes];
