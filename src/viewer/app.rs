@@ -361,10 +361,6 @@ impl Viewer {
             egui::Shape::Vec(rects.into_iter().map(|r| egui::Shape::rect_filled(r, 0.0, fill)).collect()),
         );
 
-        if self.running() {
-            // The progress bar moves while the job runs; its reply wakes the window too.
-            ctx.request_repaint_after(Duration::from_millis(50));
-        }
         self.log_frame(start);
     }
 

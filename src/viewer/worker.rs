@@ -225,6 +225,17 @@ impl Job {
     fn reply(&self, r: Reply) {
         // The window may have closed; nothing to do then.
         let _ = self.replies.send(r);
+        self.wake();
+    }
+
+    /// Moves the progress bar, and wakes the window to draw it (it does not repaint on a timer:
+    /// under lavapipe each frame would take the CPU from the tiling).
+    fn stage(&self, done: u32, stage: &str) {
+        self.progress.set(done, stage);
+        self.wake();
+    }
+
+    fn wake(&self) {
         if let Some(ctx) = &*self.repaint.lock().unwrap_or_else(|e| e.into_inner()) {
             ctx.request_repaint();
         }
@@ -242,7 +253,7 @@ impl Job {
         // A newer change or Cancel stops the searches at their next step.
         let stop = until_superseded(&self.latest, generation);
         if matches!(input, Input::Field(_)) && cols * rows > PREVIEW_CELLS {
-            self.progress.set(50, "preview");
+            self.stage(50, "preview");
             let preview = Params { cols: (cols / 4).max(4), ..params.clone() };
             if let Ok((scene, times)) = tiler.tile_until(input, &preview, preview.cols, &stop) {
                 if self.stale(generation) {
@@ -255,9 +266,9 @@ impl Job {
         if self.stale(generation) {
             return;
         }
-        self.progress.set(300, &format!("tiling {cols} x {rows}"));
+        self.stage(300, &format!("tiling {cols} x {rows}"));
         let result = tiler.tile_until(input, params, params.cols, &stop);
-        self.progress.set(1000, "done");
+        self.stage(1000, "done");
         if self.stale(generation) {
             return;
         }
