@@ -383,8 +383,6 @@ impl Canvas {
 mod tests {
     use super::*;
 
-    /// Every level is whole pixels per cell or whole cells per pixel; fitting never overflows;
-    /// a wheel step always moves, and back again.
     /// Every point of `outer` lies in exactly one uncovered rectangle, or in a covered one.
     #[test]
     fn uncovered_rectangles_tile_what_is_left() {
@@ -413,6 +411,8 @@ mod tests {
         }
     }
 
+    /// Every level is whole pixels per cell or whole cells per pixel; fitting never overflows;
+    /// a wheel step always moves, and back again.
     #[test]
     fn zoom_levels_map_cells_onto_whole_pixels() {
         for ppp in [1.0f32, 1.5, 2.0] {

@@ -10,7 +10,7 @@
 use super::Problem;
 
 /// A path cost no colouring reaches: the cells past the threshold cost this, and every sum with
-/// it stays above it (sums of real costs stay far below: 16 cells of at most `u32::MAX`).
+/// it stays above it (sums of real costs stay far below: at most 64 cells of at most `u32::MAX` each).
 const UNREACHED: u64 = u64::MAX >> 2;
 
 /// Least-sum colouring of a k x k tile with `n` colours and sides `sides` (north, east, south,
@@ -20,9 +20,9 @@ const UNREACHED: u64 = u64::MAX >> 2;
 /// A cell's step reads two digits of the state (the edge above it and the edge to its west) and
 /// writes two (its south and east edges); the others pass through. So the states are visited in
 /// groups that share the untouched digits: each group's `n^2` states step onto the same `n^2`
-/// (or fewer) successors, through one table of step costs per cell, kept in registers. Within a
-/// group the states come in increasing index, so ties resolve to the lowest predecessor, as in a
-/// plain scan of the states.
+/// (or fewer) successors, through one table of step costs per cell, the group's best kept in two
+/// small buffers. Within a group the states come in increasing index, so ties resolve to the
+/// lowest predecessor, as in a plain scan of the states.
 pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
     let states = n.pow(k as u32 + 1);
     let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
