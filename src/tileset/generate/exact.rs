@@ -322,26 +322,8 @@ mod tests {
                     avg_max(&p, e.iter().map(|&x| x as u64).sum(), *e.iter().max().unwrap())
                 };
                 let dp = score(&avg_max_optima(&p)[0]);
-                // Brute force over all colourings via the enumerator's loop, scoring avg + max.
-                let edges = 2 * k * (k - 1);
-                let mut brute = u64::MAX;
-                for code in 0..3usize.pow(edges as u32) {
-                    let digit = |e: usize| ((code / 3usize.pow(e as u32)) % 3) as u8;
-                    let south = |i: usize, j: usize| digit((i - 1) * k + j);
-                    let east = |i: usize, j: usize| digit((k - 1) * k + i * (k - 1) + j);
-                    let cells: Vec<[u8; 4]> = (0..k * k)
-                        .map(|c| {
-                            let (i, j) = (c / k, c % k);
-                            [
-                                if i == 0 { p.sides[0] } else { south(i, j) },
-                                if j + 1 == k { p.sides[1] } else { east(i, j) },
-                                if i + 1 == k { p.sides[2] } else { south(i + 1, j) },
-                                if j == 0 { p.sides[3] } else { east(i, j - 1) },
-                            ]
-                        })
-                        .collect();
-                    brute = brute.min(score(&cells));
-                }
+                // Brute force over all colourings, scoring avg + max.
+                let brute = all_colourings(k, p.n, p.sides).iter().map(|cells| score(cells)).min().unwrap();
                 assert_eq!(dp, brute, "k = {k}, class {c}");
             }
         }
