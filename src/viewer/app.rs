@@ -9,7 +9,7 @@ use egui::{Color32, Rect, Sense, Ui, pos2};
 
 use super::brick::BrickEditor;
 use super::browse::Browser;
-use super::canvas::{Canvas, uncovered, whole_pixels};
+use super::canvas::{Canvas, fill_around, whole_pixels};
 use super::export::{write_board_files, write_cut_files, write_image, write_plan_files};
 use super::hover::describe;
 use super::params::Params;
@@ -355,11 +355,7 @@ impl Viewer {
             .inner;
         let fill = ui.visuals().panel_fill;
         let painted = painted.map(|r| whole_pixels(r, ui.pixels_per_point()));
-        let rects = uncovered(panel, painted.as_slice());
-        ui.painter().set(
-            background,
-            egui::Shape::Vec(rects.into_iter().map(|r| egui::Shape::rect_filled(r, 0.0, fill)).collect()),
-        );
+        ui.painter().set(background, fill_around(panel, painted.as_slice(), fill));
 
         self.log_frame(start);
     }
@@ -671,9 +667,7 @@ impl Viewer {
                 })
                 .collect(),
         };
-        let grey =
-            uncovered(rect, &covered).into_iter().map(|r| egui::Shape::rect_filled(r, 0.0, Color32::from_gray(60)));
-        painter.set(background, egui::Shape::Vec(grey.collect()));
+        painter.set(background, fill_around(rect, &covered, Color32::from_gray(60)));
         if let Some(why) = self.canvas.fallback.take() {
             self.status = why;
         }

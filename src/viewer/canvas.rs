@@ -225,6 +225,11 @@ pub fn uncovered(outer: Rect, covered: &[Rect]) -> Vec<Rect> {
     left
 }
 
+/// `fill` over the parts of `outer` that `covered` leaves (see [`uncovered`]).
+pub fn fill_around(outer: Rect, covered: &[Rect], fill: Color32) -> egui::Shape {
+    egui::Shape::Vec(uncovered(outer, covered).into_iter().map(|r| egui::Shape::rect_filled(r, 0.0, fill)).collect())
+}
+
 impl Canvas {
     /// A canvas whose halftone tiles are supersampled on `coverage`.
     pub fn new(coverage: Box<dyn Coverage>) -> Canvas {
