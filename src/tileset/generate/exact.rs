@@ -4,7 +4,9 @@
 //! over the cells in raster order whose state is the frontier: the k edges between the done and
 //! the open cells plus the west edge of the next cell (n^(k+1) states, n^2 choices per cell). The
 //! least alpha sum / k^2 + beta max is the best over the thresholds m from the smallest feasible
-//! one upwards, stopping as soon as beta m alone, with the unbounded least sum, cannot win.
+//! one upwards, stopping as soon as beta m alone, with the unbounded least sum, cannot win. The
+//! smallest feasible threshold is itself one path search over the same states, a bottleneck
+//! path: the least, over the colourings, of their largest cell error.
 //! Tiles with at most 12 internal edges (k <= 3) are solved by enumeration, exact for all of Eq. 1.
 
 use super::Problem;
@@ -114,6 +116,39 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
     Some((total, cells))
 }
 
+/// The least threshold under which [`bounded_dp`] finds a colouring: the least, over every
+/// colouring of a k x k tile with `n` colours and sides `sides`, of its largest cell cost
+/// `err[cell][tuple index]`. A bottleneck path over the frontier states of [`bounded_dp`] (a
+/// step keeps the larger of the path's cost and the cell's, instead of adding them).
+fn least_max(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
+    let states = n.pow(k as u32 + 1);
+    let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
+    let [north, east, south, west] = sides.map(|c| c as usize);
+    let start = (0..k).map(|d| north * pow[d]).sum::<usize>() + west * pow[k];
+    let (mut dp, mut next) = (vec![UNREACHED; states], vec![UNREACHED; states]);
+    dp[start] = 0;
+    for (cell, cost_of) in err.iter().enumerate().take(k * k) {
+        let (i, j) = (cell / k, cell % k);
+        let last_col = j + 1 == k;
+        next.fill(UNREACHED);
+        for (s, &reached) in dp.iter().enumerate().filter(|&(_, &d)| d < UNREACHED) {
+            // The edge above the cell (digit j) and the one to its west (digit k, the highest).
+            let (h, w) = ((s / pow[j]) % n, s / pow[k]);
+            let rest = s - h * pow[j] - w * pow[k];
+            for e in if last_col { east..east + 1 } else { 0..n } {
+                for so in if i + 1 == k { south..south + 1 } else { 0..n } {
+                    let c = reached.max(cost_of[((h * n + e) * n + so) * n + w] as u64);
+                    let ns = rest + so * pow[j] + if last_col { west } else { e } * pow[k];
+                    next[ns] = next[ns].min(c);
+                }
+            }
+        }
+        std::mem::swap(&mut dp, &mut next);
+    }
+    let end = (0..k).map(|d| south * pow[d]).sum::<usize>() + west * pow[k];
+    u32::try_from(dp[end]).expect("every side tuple has a colouring")
+}
+
 /// alpha sum / k^2 + beta max on the integer scale of Eq. 1 (denominator 2 k^2 (k-1)^2).
 fn avg_max(p: &Problem, sum: u64, max: u32) -> u64 {
     let (cells, inner) = ((p.k * p.k) as u64, ((p.k - 1) * (p.k - 1)) as u64);
@@ -221,13 +256,9 @@ fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     thresholds.sort_unstable();
     thresholds.dedup();
     let (free_sum, free_cells) = bounded_dp(p.k, p.n, p.sides, &err, u32::MAX).expect("every side tuple has a tiling");
-    // The smallest feasible threshold, by bisection (feasibility only grows with m; a low
-    // threshold prunes most of the path's steps, so these are quick).
-    let (mut lo, mut hi) = (0, thresholds.len() - 1);
-    while lo < hi {
-        let mid = (lo + hi) / 2;
-        if bounded_dp(p.k, p.n, p.sides, &err, thresholds[mid]).is_some() { hi = mid } else { lo = mid + 1 }
-    }
+    // The smallest feasible threshold, a cell error and so one of the thresholds.
+    let least = least_max(p.k, p.n, p.sides, &err);
+    let lo = thresholds.partition_point(|&m| m < least);
     let max_of = |cells: &[[u8; 4]]| (0..cells.len()).map(|c| err[c][p.index(cells[c])]).max().unwrap_or(0);
     let mut best = avg_max(p, free_sum, max_of(&free_cells));
     let mut found = vec![(best, free_cells)];
@@ -278,10 +309,11 @@ mod tests {
 
     proptest::proptest! {
         /// The path search's colouring has the least sum of all colourings whose every cell costs
-        /// at most m, and there is none when it finds none (brute force; k = 2 with 3 colours and
-        /// k = 3 with 2; costs from a small range, so that ties are common).
+        /// at most m, and there is none when it finds none; the bottleneck search finds the least
+        /// such m (brute force; k = 2 with 3 colours and k = 3 with 2; costs from a small range,
+        /// so that ties are common).
         #[test]
-        fn the_bounded_search_is_the_least_sum_under_the_threshold(
+        fn the_bounded_searches_match_brute_force(
             big in proptest::bool::ANY,
             sides in proptest::array::uniform4(0u8..3),
             costs in proptest::collection::vec(0u32..6, 9 * 81),
@@ -300,6 +332,15 @@ mod tests {
                 .min();
             let found = bounded_dp(k, n, sides, &err, m);
             proptest::prop_assert_eq!(found.as_ref().map(|f| f.0), brute);
+            // The bottleneck search: the least largest cell cost of any colouring, the threshold
+            // from which on the bounded search finds one.
+            let least = all_colourings(k, n, sides)
+                .iter()
+                .map(|cells| cells.iter().enumerate().map(|(c, &t)| err[c][index(t)]).max().unwrap())
+                .min()
+                .unwrap();
+            proptest::prop_assert_eq!(least_max(k, n, sides, &err), least);
+            proptest::prop_assert_eq!(found.is_some(), m >= least);
             if let Some((sum, cells)) = found {
                 proptest::prop_assert!(super::super::is_consistent(&cells, k, sides));
                 let e: Vec<u32> = cells.iter().enumerate().map(|(c, &t)| err[c][index(t)]).collect();

@@ -85,15 +85,36 @@ struct CellCycle {
     /// TL, TR, BL, BR, each indexed by (outer edge 0, outer edge 1, internal edge a, internal
     /// edge b) with (a, b) = (iL, iT), (iT, iR), (iL, iB), (iB, iR).
     tables: [Vec<f32>; 4],
-    /// Per outer key of the top pair (oTL * n^2 + oTR): min over iT at `il * n + ir`, with the
-    /// iT attaining it; `None` until needed.
-    top: Vec<Option<PairMin>>,
-    /// Likewise for the bottom pair (oBL * n^2 + oBR), min over iB.
-    bottom: Vec<Option<PairMin>>,
+    /// The top pair's minima per outer key oTL * n^2 + oTR (min over iT).
+    top: PairMins,
+    /// The bottom pair's minima per outer key oBL * n^2 + oBR (min over iB).
+    bottom: PairMins,
 }
 
-/// A pair of cells' least cost over their shared edge (see [`pair_min`]).
-type PairMin = [(f32, u8); MAX_COLORS * MAX_COLORS];
+/// A pair of cells' least cost over their shared edge (see [`pair_min`]) per outer key, each
+/// computed when first needed: at `key * n^2 + il * n + ir`, with the shared edge attaining it.
+struct PairMins {
+    done: Vec<bool>,
+    min: Vec<(f32, u8)>,
+}
+
+impl PairMins {
+    fn new(n: usize) -> Self {
+        let nn = n * n;
+        PairMins { done: vec![false; nn * nn], min: vec![(f32::INFINITY, 0); nn * nn * nn] }
+    }
+
+    /// The minima of outer key `key`, from the pair's tables `first` and `second` when new.
+    fn get(&mut self, n: usize, key: usize, first: &[f32], second: &[f32]) -> &[(f32, u8)] {
+        let nn = n * n;
+        let out = &mut self.min[key * nn..][..nn];
+        if !self.done[key] {
+            pair_min(n, first, second, out);
+            self.done[key] = true;
+        }
+        out
+    }
+}
 
 struct Solver<'p, 'a> {
     p: &'p BlockProblem<'a>,
@@ -308,10 +329,10 @@ impl<'p, 'a> Solver<'p, 'a> {
         ];
         let CellCycle { tables, top, bottom } = cycle;
         let table = |i: usize| &tables[i][outer[i] * nn..][..nn];
-        let top = top[outer[0] * nn + outer[1]].get_or_insert_with(|| pair_min(n, table(0), table(1)));
-        let bottom = bottom[outer[2] * nn + outer[3]].get_or_insert_with(|| pair_min(n, table(2), table(3)));
+        let top = top.get(n, outer[0] * nn + outer[1], table(0), table(1));
+        let bottom = bottom.get(n, outer[2] * nn + outer[3], table(2), table(3));
         let mut best = (f32::INFINITY, 0);
-        for (j, (t, b)) in top.iter().zip(bottom.iter()).take(nn).enumerate() {
+        for (j, (t, b)) in top.iter().zip(bottom.iter()).enumerate() {
             let c = t.0 + b.0;
             if c < best.0 {
                 best = (c, j);
@@ -345,7 +366,7 @@ impl<'p, 'a> Solver<'p, 'a> {
             }
             t
         });
-        CellCycle { tables, top: vec![None; self.nt], bottom: vec![None; self.nt] }
+        CellCycle { tables, top: PairMins::new(n), bottom: PairMins::new(n) }
     }
 
     /// Local cell indices of the quadrant's TL, TR, BL, BR cells.
@@ -507,10 +528,10 @@ impl<'p, 'a> Solver<'p, 'a> {
 }
 
 /// The least cost of a pair of cells that share one internal edge m, for each pair (a, c) of
-/// their other internal edges: `[a * n + c] = min_m first[a * n + m] + second[m * n + c]`, with
-/// the m attaining it (the first on ties).
-fn pair_min(n: usize, first: &[f32], second: &[f32]) -> PairMin {
-    let mut out = [(f32::INFINITY, 0); MAX_COLORS * MAX_COLORS];
+/// their other internal edges: `out[a * n + c] = min_m first[a * n + m] + second[m * n + c]`,
+/// with the m attaining it (the first on ties).
+fn pair_min(n: usize, first: &[f32], second: &[f32], out: &mut [(f32, u8)]) {
+    out.fill((f32::INFINITY, 0));
     for a in 0..n {
         let row = &mut out[a * n..][..n];
         for m in 0..n {
@@ -523,7 +544,6 @@ fn pair_min(n: usize, first: &[f32], second: &[f32]) -> PairMin {
             }
         }
     }
-    out
 }
 
 #[cfg(test)]
