@@ -92,27 +92,31 @@ struct CellCycle {
 }
 
 /// A pair of cells' least cost over their shared edge (see [`pair_min`]) per outer key, each
-/// computed when first needed: at `key * n^2 + il * n + ir`, with the shared edge attaining it.
+/// computed when first needed (a quadrant needs few of the n^4 keys): the minima of key `key`
+/// are at `slot[key] * n^2 + il * n + ir`, with the shared edge attaining each.
 struct PairMins {
-    done: Vec<bool>,
+    slot: Vec<u16>,
     min: Vec<(f32, u8)>,
 }
 
 impl PairMins {
+    /// A key not computed yet.
+    const NONE: u16 = u16::MAX;
+
     fn new(n: usize) -> Self {
-        let nn = n * n;
-        PairMins { done: vec![false; nn * nn], min: vec![(f32::INFINITY, 0); nn * nn * nn] }
+        PairMins { slot: vec![Self::NONE; n.pow(4)], min: Vec::new() }
     }
 
     /// The minima of outer key `key`, from the pair's tables `first` and `second` when new.
     fn get(&mut self, n: usize, key: usize, first: &[f32], second: &[f32]) -> &[(f32, u8)] {
         let nn = n * n;
-        let out = &mut self.min[key * nn..][..nn];
-        if !self.done[key] {
-            pair_min(n, first, second, out);
-            self.done[key] = true;
+        if self.slot[key] == Self::NONE {
+            self.slot[key] = (self.min.len() / nn) as u16;
+            let start = self.min.len();
+            self.min.resize(start + nn, (f32::INFINITY, 0));
+            pair_min(n, first, second, &mut self.min[start..]);
         }
-        out
+        &self.min[self.slot[key] as usize * nn..][..nn]
     }
 }
 
