@@ -46,13 +46,15 @@ fn psi_change(c: &mut Criterion) {
     let mut g = c.benchmark_group("viewer");
     g.sample_size(20).warm_up_time(Duration::from_secs(1));
     let mut flip = false;
+    // Kept across changes, as the viewer keeps them: only new geometries are supersampled.
+    let mut rasters = Rasters::new(4);
     g.bench_function("psi change -> halftone 200x200", |b| {
         b.iter(|| {
             flip = !flip;
             params.psi = if flip { 0.1 } else { 0.08 };
             let (scene, _) = tiler.tile(&input, &params, 200).unwrap();
             let region = Region { col: 0, row: 0, cols: 200, rows: 200 };
-            render(&scene, View::Halftone, region, Scale { px: 4, bin: 1 }, &mut Rasters::new(4), &CpuCoverage).unwrap()
+            render(&scene, View::Halftone, region, Scale { px: 4, bin: 1 }, &mut rasters, &CpuCoverage).unwrap()
         })
     });
     g.finish();

@@ -255,6 +255,7 @@ impl Canvas {
     pub fn set_coverage(&mut self, coverage: Box<dyn Coverage>) {
         self.coverage = coverage;
         self.clear();
+        self.rasters = None;
     }
 
     /// Where the grid of `cols x rows` cells lies on screen when the camera maps into `rect`.
@@ -265,10 +266,10 @@ impl Canvas {
         )
     }
 
-    /// Forgets the rendered textures and rasters (a new scene numbers its geometries anew).
+    /// Forgets the rendered textures (a new scene); the rasters are kept by geometry, so the new
+    /// scene supersamples only the geometries it adds.
     pub fn clear(&mut self) {
         self.layers.clear();
-        self.rasters = None;
     }
 
     /// Makes sure `view`'s texture covers what `rect` shows of `scene` at the scale the zoom asks

@@ -16,7 +16,7 @@ use super::pipeline::Scene;
 use super::views::View;
 use crate::Error;
 use crate::export::{heat, size_colour};
-use crate::tile::{Coverage, MAX_SUBCELLS, Outline, cell_counts, rasterize, rotate_square};
+use crate::tile::{Coverage, MAX_SUBCELLS, Outline, TileGeometry, cell_counts, rasterize, rotate_square};
 
 /// A rectangle of cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -75,15 +75,36 @@ fn supersamples(px: usize) -> usize {
 }
 
 /// Halftone pixels of the geometries at one `px` (2 or more): per geometry its four rotations,
-/// row-major.
+/// row-major. Kept by geometry, not by a scene's numbering of its geometries, so that a new scene
+/// (a psi change) supersamples only the geometries no scene before it showed.
 pub struct Rasters {
     px: usize,
-    tiles: HashMap<u32, [Vec<Color32>; 4]>,
+    /// The pixels made, and where each geometry's are in `made`.
+    made: Vec<[Vec<Color32>; 4]>,
+    by_geometry: HashMap<GeometryKey, usize>,
+    /// The geometries of the scene last prepared, and where their pixels are in `made`.
+    scene: Vec<TileGeometry>,
+    slots: Vec<Option<usize>>,
 }
+
+/// A geometry's exact value as a hashable key (the bits of its parameters).
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+struct GeometryKey([u64; 7]);
+
+impl GeometryKey {
+    fn of(g: &TileGeometry) -> Self {
+        let [n, e, s, w] = g.widths.map(f64::to_bits);
+        let rule = g.shape.rule as u64;
+        GeometryKey([n, e, s, w, rule, g.shape.exponent.to_bits(), g.shape.hole_radius.to_bits()])
+    }
+}
+
+/// Pixels kept at most, in bytes, before the rasters start again (many tile sets in a session).
+const MAX_RASTER_BYTES: usize = 64 << 20;
 
 impl Rasters {
     pub fn new(px: usize) -> Self {
-        Rasters { px, tiles: HashMap::new() }
+        Rasters { px, made: Vec::new(), by_geometry: HashMap::new(), scene: Vec::new(), slots: Vec::new() }
     }
 
     pub fn px(&self) -> usize {
@@ -103,16 +124,25 @@ impl Rasters {
 
     /// Makes the pixels of the geometries of `region` not yet made.
     fn prepare(&mut self, scene: &Scene, region: Region, coverage: &dyn Coverage) -> Result<(), Error> {
+        let geometries = &scene.tiles.geometries;
+        let bytes = (self.made.len() + geometries.len()) * 4 * self.px * self.px * size_of::<Color32>();
+        if bytes > MAX_RASTER_BYTES {
+            *self = Rasters::new(self.px);
+        }
+        if self.scene != *geometries {
+            self.scene = geometries.clone();
+            self.slots = geometries.iter().map(|g| self.by_geometry.get(&GeometryKey::of(g)).copied()).collect();
+        }
         let mut missing: Vec<u32> = Vec::new();
         let cols = scene.cols();
         for r in region.row..region.row + region.rows {
             for &(g, _) in &scene.tiles.cells[r * cols + region.col..][..region.cols] {
-                if !self.tiles.contains_key(&g) && !missing.contains(&g) {
+                if self.slots[g as usize].is_none() && !missing.contains(&g) {
                     missing.push(g);
                 }
             }
         }
-        let outlines: Vec<Outline> = missing.iter().map(|&g| scene.tiles.geometries[g as usize].outline()).collect();
+        let outlines: Vec<Outline> = missing.iter().map(|&g| geometries[g as usize].outline()).collect();
         let counts = self.counts(&outlines, coverage)?;
         let (px, f) = (self.px, supersamples(self.px));
         let per_pixel = (f * f) as f32;
@@ -120,9 +150,17 @@ impl Rasters {
             let pix = |rot: u8| {
                 rotate_square(&counts, px, rot).iter().map(|&n| white(n as f32 / per_pixel)).collect::<Vec<_>>()
             };
-            self.tiles.insert(g, [pix(0), pix(1), pix(2), pix(3)]);
+            self.slots[g as usize] = Some(self.made.len());
+            self.by_geometry.insert(GeometryKey::of(&geometries[g as usize]), self.made.len());
+            self.made.push([pix(0), pix(1), pix(2), pix(3)]);
         }
         Ok(())
+    }
+
+    /// The pixels of the prepared scene's geometry `g` turned `rot` quarter turns.
+    fn tile(&self, g: u32, rot: u8) -> &[Color32] {
+        let slot = self.slots[g as usize].expect("the region's geometries are prepared");
+        &self.made[slot][rot as usize % 4]
     }
 }
 
@@ -184,7 +222,7 @@ pub fn render(
             let x0 = j * px;
             if tiles {
                 let (g, rot) = scene.tiles.cells[cell];
-                let tile = &rasters.tiles[&g][rot as usize % 4];
+                let tile = rasters.tile(g, rot);
                 for y in 0..px {
                     strip[y * w + x0..][..px].copy_from_slice(&tile[y * px..][..px]);
                 }
@@ -259,6 +297,32 @@ mod tests {
             // Screen pixels per texture pixel.
             let texel = if s.bin > 1 { s.bin as f32 * z } else { z / s.px as f32 };
             assert!((1.0 - 1e-6..2.0).contains(&texel), "z = {z}: {s:?}, {texel} screen pixels per texel");
+        }
+    }
+
+    /// Rasters kept across scenes draw each scene as fresh ones do: a tile's pixels are found by
+    /// its geometry, not by the number the scene gave it.
+    #[test]
+    fn rasters_kept_across_scenes_draw_what_fresh_ones_draw() {
+        use crate::density::{DensityMap, Mapping, RangeMode};
+        use crate::tile::CpuCoverage;
+        use crate::viewer::params::Params;
+        use crate::viewer::pipeline::{Input, Tiler};
+        let (cols, rows) = (24, 20);
+        let density = (0..cols * rows).map(|i| ((i % cols) as f32 / cols as f32 * 0.8 + 0.1)).collect();
+        let mapping = Mapping { mode: RangeMode::Linear, range: (0.1, 0.9) };
+        let input = Input::Map(DensityMap::new(cols, rows, density), mapping);
+        let mut tiler = Tiler::default();
+        let mut scene = |psi: f64| tiler.tile(&input, &Params { cols, psi, ..Params::default() }, cols).unwrap().0;
+        let (fine, coarse) = (scene(0.0), scene(0.3));
+        assert_ne!(fine.tiles.geometries, coarse.tiles.geometries, "the scenes number their geometries apart");
+        let region = Region { col: 0, row: 0, cols, rows };
+        let scale = Scale { px: 4, bin: 1 };
+        let mut kept = Rasters::new(4);
+        for s in [&fine, &coarse, &fine] {
+            let image = render(s, View::Halftone, region, scale, &mut kept, &CpuCoverage).unwrap();
+            let fresh = render(s, View::Halftone, region, scale, &mut Rasters::new(4), &CpuCoverage).unwrap();
+            assert!(image.pixels == fresh.pixels);
         }
     }
 
