@@ -79,8 +79,9 @@ fn supersamples(px: usize) -> usize {
 /// (a psi change) supersamples only the geometries no scene before it showed.
 pub struct Rasters {
     px: usize,
-    /// The pixels made, and where each geometry's are in `made`.
+    /// The pixels made, per geometry its four rotations.
     made: Vec<[Vec<Color32>; 4]>,
+    /// Where each geometry's pixels are in `made`.
     by_geometry: HashMap<GeometryKey, usize>,
     /// The geometries of the scene last prepared, and where their pixels are in `made`.
     scene: Vec<TileGeometry>,
@@ -309,7 +310,7 @@ mod tests {
         use crate::viewer::params::Params;
         use crate::viewer::pipeline::{Input, Tiler};
         let (cols, rows) = (24, 20);
-        let density = (0..cols * rows).map(|i| ((i % cols) as f32 / cols as f32 * 0.8 + 0.1)).collect();
+        let density = (0..cols * rows).map(|i| (i % cols) as f32 / cols as f32 * 0.8 + 0.1).collect();
         let mapping = Mapping { mode: RangeMode::Linear, range: (0.1, 0.9) };
         let input = Input::Map(DensityMap::new(cols, rows, density), mapping);
         let mut tiler = Tiler::default();
