@@ -10,6 +10,7 @@
 //! Tiles with at most 12 internal edges (k <= 3) are solved by enumeration, exact for all of Eq. 1.
 
 use super::Problem;
+use crate::matching::error::{gradients_into, patch_error};
 
 /// A path cost no colouring reaches: the cells past the threshold cost this, and every sum with
 /// it stays above it (sums of real costs stay far below: at most 64 cells of at most `u32::MAX` each).
@@ -155,10 +156,19 @@ fn avg_max(p: &Problem, sum: u64, max: u32) -> u64 {
     p.weights.alpha as u64 * sum * 2 * inner + p.weights.beta as u64 * max as u64 * 2 * cells * inner
 }
 
-/// Lowers the full Eq. 1 error by recolouring one internal edge at a time while that helps.
+/// Lowers the full Eq. 1 error by recolouring one internal edge at a time while that helps. A
+/// trial changes the two cells beside the edge, so only their nearest variants are looked up
+/// again ([`Problem::error`] of the colouring, kept up to date in `tile`).
 fn refine(p: &Problem, cells: &mut [[u8; 4]]) {
     let k = p.k;
-    let mut best = p.error(cells);
+    let density = |cells: &[[u8; 4]], c: usize| p.nearest(c, p.index(cells[c])).1;
+    let mut tile: Vec<u16> = (0..k * k).map(|c| density(cells, c)).collect();
+    let mut grad = Vec::with_capacity((k - 1) * (k - 1));
+    let mut error = |tile: &[u16]| {
+        gradients_into(tile, k, &mut grad);
+        patch_error(&p.target, &p.target_grad, tile, &grad, k, p.weights)
+    };
+    let mut best = error(&tile);
     loop {
         let mut improved = false;
         for i in 0..k {
@@ -168,18 +178,22 @@ fn refine(p: &Problem, cells: &mut [[u8; 4]]) {
                     if other.0 >= k || other.1 >= k {
                         continue;
                     }
-                    let current = cells[i * k + j][dir];
+                    let (a, b) = (i * k + j, other.0 * k + other.1);
+                    let current = cells[a][dir];
+                    let before = (tile[a], tile[b]);
                     for c in (0..p.n as u8).filter(|&c| c != current) {
-                        cells[i * k + j][dir] = c;
-                        cells[other.0 * k + other.1][opposite] = c;
-                        let e = p.error(cells);
+                        cells[a][dir] = c;
+                        cells[b][opposite] = c;
+                        (tile[a], tile[b]) = (density(cells, a), density(cells, b));
+                        let e = error(&tile);
                         if e < best {
                             best = e;
                             improved = true;
                             break;
                         }
-                        cells[i * k + j][dir] = current;
-                        cells[other.0 * k + other.1][opposite] = current;
+                        cells[a][dir] = current;
+                        cells[b][opposite] = current;
+                        (tile[a], tile[b]) = before;
                     }
                 }
             }
