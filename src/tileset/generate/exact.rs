@@ -10,11 +10,21 @@
 //! Tiles with at most 12 internal edges (k <= 3) are solved by enumeration, exact for all of Eq. 1.
 
 use super::Problem;
-use crate::matching::error::{gradients_into, patch_error};
 
 /// A path cost no colouring reaches: the cells past the threshold cost this, and every sum with
 /// it stays above it (sums of real costs stay far below: at most 64 cells of at most `u32::MAX` each).
 const UNREACHED: u64 = u64::MAX >> 2;
+
+/// The frontier states' digit weights (`n^d`, d in 0..=k: digit d < k is the edge below column
+/// d of the cells done, digit k the west edge of the next cell) and the path's start (every
+/// column's edge the north side) and end (every one the south side) for a tile with `sides`.
+fn frontier(k: usize, n: usize, sides: [u8; 4]) -> (Vec<usize>, usize, usize) {
+    let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
+    let [north, _, south, west] = sides.map(|c| c as usize);
+    let state = |column: usize| (0..k).map(|d| column * pow[d]).sum::<usize>() + west * pow[k];
+    let (start, end) = (state(north), state(south));
+    (pow, start, end)
+}
 
 /// Least-sum colouring of a k x k tile with `n` colours and sides `sides` (north, east, south,
 /// west) with every cell cost `err[cell][tuple index]` at most `m`, or `None` when no colouring
@@ -28,9 +38,8 @@ const UNREACHED: u64 = u64::MAX >> 2;
 /// lowest predecessor, as in a plain scan of the states.
 pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
     let states = n.pow(k as u32 + 1);
-    let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
-    let [north, east, south, west] = sides.map(|c| c as usize);
-    let start = (0..k).map(|d| north * pow[d]).sum::<usize>() + west * pow[k];
+    let (pow, start, end) = frontier(k, n, sides);
+    let [_, east, south, west] = sides.map(|c| c as usize);
     let mut dp = vec![UNREACHED; states];
     let mut next = vec![UNREACHED; states];
     dp[start] = 0;
@@ -99,7 +108,6 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
         }
         std::mem::swap(&mut dp, &mut next);
     }
-    let end = (0..k).map(|d| south * pow[d]).sum::<usize>() + west * pow[k];
     let total = dp[end];
     if total >= UNREACHED {
         return None;
@@ -123,9 +131,8 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
 /// step keeps the larger of the path's cost and the cell's, instead of adding them).
 fn least_max(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
     let states = n.pow(k as u32 + 1);
-    let pow: Vec<usize> = (0..=k).map(|d| n.pow(d as u32)).collect();
-    let [north, east, south, west] = sides.map(|c| c as usize);
-    let start = (0..k).map(|d| north * pow[d]).sum::<usize>() + west * pow[k];
+    let (pow, start, end) = frontier(k, n, sides);
+    let [_, east, south, west] = sides.map(|c| c as usize);
     let (mut dp, mut next) = (vec![UNREACHED; states], vec![UNREACHED; states]);
     dp[start] = 0;
     for (cell, cost_of) in err.iter().enumerate().take(k * k) {
@@ -146,7 +153,6 @@ fn least_max(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
         }
         std::mem::swap(&mut dp, &mut next);
     }
-    let end = (0..k).map(|d| south * pow[d]).sum::<usize>() + west * pow[k];
     u32::try_from(dp[end]).expect("every side tuple has a colouring")
 }
 
@@ -163,12 +169,7 @@ fn refine(p: &Problem, cells: &mut [[u8; 4]]) {
     let k = p.k;
     let density = |cells: &[[u8; 4]], c: usize| p.nearest(c, p.index(cells[c])).1;
     let mut tile: Vec<u16> = (0..k * k).map(|c| density(cells, c)).collect();
-    let mut grad = Vec::with_capacity((k - 1) * (k - 1));
-    let mut error = |tile: &[u16]| {
-        gradients_into(tile, k, &mut grad);
-        patch_error(&p.target, &p.target_grad, tile, &grad, k, p.weights)
-    };
-    let mut best = error(&tile);
+    let mut best = p.tile_error(&tile);
     loop {
         let mut improved = false;
         for i in 0..k {
@@ -185,7 +186,7 @@ fn refine(p: &Problem, cells: &mut [[u8; 4]]) {
                         cells[a][dir] = c;
                         cells[b][opposite] = c;
                         (tile[a], tile[b]) = (density(cells, a), density(cells, b));
-                        let e = error(&tile);
+                        let e = p.tile_error(&tile);
                         if e < best {
                             best = e;
                             improved = true;
