@@ -19,20 +19,33 @@ use crate::tiling::{MultiScaleOptions, Objective, PsiTarget, Strategy, objective
 pub const LAMBDA_MIN: f64 = 1e-4;
 /// The largest: a piece costs more than any block's error, so every block takes its fewest pieces.
 pub const LAMBDA_MAX: f64 = 10.0;
-/// Bisection steps on log lambda over the whole range (a factor of 1.01).
-const STEPS: usize = 10;
-/// Steps of the first search, over the whole range: lambda within a factor of 2, which the second
-/// search (within a factor of 4 of it) refines.
+/// Steps of the first search, over the whole range, at most; the second search, after dynamic
+/// tiles and the type budget changed the tiles, refines its lambda within a factor of 4.
 const FIRST_STEPS: usize = 5;
-/// Steps of the second search, after dynamic tiles and the type budget changed the tiles, within
-/// a factor of 4 of the first search's lambda (a factor of 1.04).
+/// The first search ends once the aim is met within 5% below its bound.
+const FIRST_TOL: f64 = 0.05;
+/// Steps of the second search at most.
 const REFINE_STEPS: usize = 6;
+/// Steps of the search beyond the second search's range, when nothing within it meets the aim.
+const STEPS: usize = 10;
+/// A search ends once lambda is known within this factor.
+const WIDTH: f64 = 1.005;
+/// The widest bracket (a factor on lambda) in which a search interpolates rather than bisects.
+const INTERPOLATE_WITHIN: f64 = 32.0;
+/// The slope of the gap against ln lambda a search assumes until it has measured one: on photos
+/// the pieces go about as lambda^-1/2 (the coins at 100^2 to 1000^2 cells: 0.45 to 0.85).
+const PRIOR_SLOPE: f64 = 0.5;
+/// Lower prices tried from the found tiling to spend what is left of a piece budget, when the
+/// search ends further than [`TOL`] below it (small grids, where the pieces move in steps).
+const POLISH: [f64; 3] = [0.98, 0.96, 0.93];
+/// How close to its bound a budgeted tiling ends: the pieces (or the error) within 0.3% below it.
+const TOL: f64 = 0.003;
 /// Rounds of dynamic generation.
 const DYNAMIC_ROUNDS: usize = 3;
-/// Lower prices tried from the found tiling to spend what is left of a piece budget.
-const POLISH: [f64; 3] = [0.98, 0.96, 0.93];
-/// Rounds of refitting the combined tiles to their pieces at most (see [`super::refit`]).
+/// Rounds of refitting the combined tiles to their pieces at most (see [`super::refit`]): after
+/// the final search, and before the second search (which the final rounds follow).
 const REFIT_ROUNDS: usize = 4;
+const REFIT_ROUNDS_BEFORE: usize = 2;
 /// Stop refitting once a round lowers the objective by less than this fraction of it.
 const REFIT_GAIN: f64 = 1e-3;
 /// Steps of the psi search for the warm start (psi within 0.005).
@@ -114,23 +127,23 @@ pub fn tile_rd(
             base.descend(&mut s, l, &opts.stop);
             let (engine, s, dynamic) = search.with_dynamic(base, s, l);
             let (engine, s, mu) = search.within_types(engine, s, l);
-            let (engine, s) = search.refitted(engine, s, l, &|_: &Engine, _: &State| true);
+            let (engine, s) = search.refitted(engine, s, l, &|_: &Engine, _: &State| 0.0, REFIT_ROUNDS);
             (engine, s, l, mu, dynamic)
         }
         Aim::Pieces(p) => {
-            let fits = |e: &Engine, s: &State| s.pieces_count(e.pad) <= p;
+            let gap = |e: &Engine, s: &State| (s.pieces_count(e.pad) as f64 / p as f64).ln();
             let (engine, s, l, mu, dynamic) =
-                search.budgeted(base, &start, &fits, Direction::Down).ok_or_else(|| search.missed_pieces(p, p_min))?;
-            let (l, s) = search.polish(&engine, (l, s), &fits);
-            let (engine, s) = search.refitted(engine, s, l, &fits);
+                search.budgeted(base, &start, &gap, Direction::Down).ok_or_else(|| search.missed_pieces(p, p_min))?;
+            let (l, s) = search.polish(&engine, (l, s), &gap);
+            let (engine, s) = search.refitted(engine, s, l, &gap, REFIT_ROUNDS);
             (engine, s, l, mu, dynamic)
         }
         Aim::Error(bound) => {
-            let fits = |e: &Engine, s: &State| search.error_of(e, s) <= bound;
-            let (engine, s, l, mu, dynamic) = search.budgeted(base, &start, &fits, Direction::Up).ok_or_else(|| {
+            let gap = |e: &Engine, s: &State| (search.error_of(e, s).max(1e-12) / bound).ln();
+            let (engine, s, l, mu, dynamic) = search.budgeted(base, &start, &gap, Direction::Up).ok_or_else(|| {
                 Error::Budget(format!("no tiling found reaches error {bound}: the elementary tiles alone miss it"))
             })?;
-            let (engine, s) = search.refitted(engine, s, l, &fits);
+            let (engine, s) = search.refitted(engine, s, l, &gap, REFIT_ROUNDS);
             (engine, s, l, mu, dynamic)
         }
     };
@@ -153,12 +166,127 @@ pub fn tile_rd(
     Ok(RdTiled { plan, lambda: lambda as f64, mu, dynamic_types: dynamic })
 }
 
+/// How far a tiling is from an aim: ln(value / bound) for the pieces or the error, so the aim is
+/// met exactly when it is at most 0, and a relative miss reads the same at every size.
+type Gap<'g> = &'g dyn Fn(&Engine, &State) -> f64;
+
 /// Whether a budget is met at high lambda (pieces: search down for the least error) or at low
 /// lambda (an error bound: search up for the fewest pieces).
 #[derive(Clone, Copy, PartialEq)]
 enum Direction {
     Down,
     Up,
+}
+
+impl Direction {
+    /// The sign of the gap's slope against ln lambda: the pieces fall as lambda rises, the error
+    /// rises.
+    fn slope_sign(self) -> f64 {
+        match self {
+            Direction::Down => -1.0,
+            Direction::Up => 1.0,
+        }
+    }
+}
+
+/// Where a lambda search starts: a state to descend from at the range's easy end (the end that
+/// meets the aim), or a state already descended at a lambda within the range.
+enum Seed<'s> {
+    From(&'s State),
+    At(f32, State),
+}
+
+/// The best tiling a lambda search found that meets the aim, its price, and the slope of the gap
+/// against ln lambda measured last (for the next search's first step).
+struct Found {
+    lambda: f32,
+    state: State,
+    slope: f64,
+}
+
+/// One end of a search's bracket on ln lambda, and the gap measured there (`None`: not tried).
+#[derive(Clone, Copy)]
+struct End {
+    x: f64,
+    gap: Option<f64>,
+}
+
+/// The next ln lambda a search tries between `good` (meets the aim) and `bad`: where the gap,
+/// linear in ln lambda between the two, is `aim` (regula falsi), unless the bracket is wider than
+/// a factor of [`INTERPOLATE_WITHIN`] (the pieces saturate towards its ends, far from linear);
+/// from the one measured end along `slope`; else the midpoint. Kept within the middle 90% of the
+/// bracket, so the bracket always shrinks.
+fn next_probe(good: End, bad: End, slope: f64, aim: f64) -> f64 {
+    let wide = (good.x - bad.x).abs() > INTERPOLATE_WITHIN.ln();
+    let t = match (good.gap, bad.gap) {
+        (Some(g), Some(b)) if b > g && !wide => (aim - g) / (b - g),
+        (Some(g), None) => (aim - g) / slope / (bad.x - good.x),
+        (None, Some(b)) => 1.0 - (aim - b) / slope / (good.x - bad.x),
+        _ => 0.5,
+    };
+    good.x + (bad.x - good.x) * t.clamp(0.05, 0.95)
+}
+
+/// A lambda search in progress (see [`Search::search`]).
+struct Bracket {
+    good: End,
+    bad: End,
+    /// Which end the last step moved (`true`: the good one).
+    kept: Option<bool>,
+    /// The last ln lambda tried and its gap.
+    tried: Option<(f64, f64)>,
+    /// The gap's slope against ln lambda: the last measured, else the one the search was given.
+    slope: f64,
+    direction: Direction,
+    /// The gap the probes aim at (see [`next_probe`]).
+    aim: f64,
+    best: Option<Best>,
+    /// The last tiling that met the aim (the seed until one does): the next descent's start.
+    last: State,
+}
+
+/// The best tiling a search has found that meets the aim, with its score (error or pieces).
+struct Best {
+    lambda: f32,
+    score: f64,
+    gap: f64,
+    state: State,
+}
+
+impl Bracket {
+    /// Records the tiling `s` descended at ln lambda `x`, with its gap and score.
+    fn measure(&mut self, x: f64, gap: f64, s: State, score: f64) {
+        if let Some((x0, g0)) = self.tried.filter(|&(x0, _)| x0 != x) {
+            let k = (gap - g0) / (x - x0);
+            if k.is_finite() && k * self.direction.slope_sign() > 0.0 {
+                self.slope = k;
+            }
+        }
+        self.tried = Some((x, gap));
+        let fits = gap <= 0.0;
+        // Illinois: the other end of one moved twice in a row has its gap halved, so the next
+        // probe moves it too.
+        if self.kept == Some(fits) {
+            let (other, aim) = (if fits { &mut self.bad } else { &mut self.good }, self.aim);
+            other.gap = other.gap.map(|g| aim + (g - aim) / 2.0);
+        }
+        self.kept = Some(fits);
+        if fits {
+            self.good = End { x, gap: Some(gap) };
+            self.keep(x.exp() as f32, gap, s, score);
+        } else {
+            self.bad = End { x, gap: Some(gap) };
+        }
+    }
+
+    /// Keeps a tiling that meets the aim: the best so far when it scores no worse, and the next
+    /// descent's start.
+    fn keep(&mut self, lambda: f32, gap: f64, s: State, score: f64) {
+        if self.best.as_ref().is_none_or(|b| score <= b.score) {
+            self.best = Some(Best { lambda, score, gap, state: s.clone() });
+        }
+        self.last = s;
+    }
 }
 
 struct Search<'a> {
@@ -168,95 +296,127 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
-    /// Bisection on log lambda within `bracket` for the aim `fits`: returns the state that fits
-    /// with the least error (`Down`) or the fewest pieces (`Up`); the easy end descends from
-    /// `start`, each step from the last state that fit; `None` when even the easy end does not
-    /// fit.
-    fn bisect(
+    /// A search for lambda within `(lo, hi)` that meets the aim `gap` within `tol` below its bound:
+    /// regula falsi on ln lambda (see [`next_probe`], Illinois-weighted when one end is kept twice),
+    /// `steps` descents at most, ending early once the best tiling is within `tol` or the bracket
+    /// within a factor of [`WIDTH`]. Each descent starts from the last tiling that met the aim (the
+    /// nearest price tried that meets it), else from the seed. Returns the tiling that meets the
+    /// aim with the least error (`Down`) or the fewest pieces (`Up`); `None` when none does.
+    fn search(
         &self,
         engine: &Engine,
-        start: &State,
-        fits: &dyn Fn(&Engine, &State) -> bool,
+        seed: Seed,
+        gap: Gap,
         direction: Direction,
         (lo, hi): (f64, f64),
-        steps: usize,
-    ) -> Option<(f32, State)> {
-        let (mut good, mut bad) = match direction {
+        (steps, tol): (usize, f64),
+        slope: f64,
+    ) -> Option<Found> {
+        let (easy, hard) = match direction {
             Direction::Down => (hi, lo),
             Direction::Up => (lo, hi),
         };
-        // From the warm start, else (a piece budget) from the all-largest tiling in one colour,
-        // which meets any budget of at least P_min at the highest price.
-        let mut s = start.clone();
-        engine.descend(&mut s, good as f32, &self.opts.stop);
-        if !fits(engine, &s) && direction == Direction::Down {
-            s = engine.best_uniform()?;
-            engine.descend(&mut s, good as f32, &self.opts.stop);
-        }
-        if !fits(engine, &s) {
-            return None;
-        }
         let score = |s: &State| match direction {
             Direction::Down => s.error(&engine.tables(), &|p| engine.densities(p)),
             Direction::Up => s.pieces_count(engine.pad) as f64,
         };
-        // Each step descends from the last state that fit (the nearest price tried that fits):
-        // fewer sweeps than from the start, and the tiling carries what the descents found.
-        let mut last = s.clone();
-        let mut best = (good as f32, score(&s), s);
+        // The easy end, from the warm start, else (a piece budget) from the all-largest tiling in
+        // one colour, which meets any budget of at least P_min at the highest price.
+        let easy_end = |start: &State| -> Option<State> {
+            let mut s = start.clone();
+            engine.descend(&mut s, easy as f32, &self.opts.stop);
+            if gap(engine, &s) > 0.0 && direction == Direction::Down {
+                s = engine.best_uniform()?;
+                engine.descend(&mut s, easy as f32, &self.opts.stop);
+            }
+            Some(s)
+        };
+        // A warm start that already meets the aim is where the descents start, and the easy end is
+        // descended only when none of them meets it. The easy end, where the pieces (or the error)
+        // saturate, says nothing of where the aim lies: it is kept as a start and a result, but
+        // the probes are placed as if it were untried.
+        let (at, first, fallback) = match seed {
+            Seed::At(l, s) => (Some((l as f64).ln()), s, None),
+            Seed::From(start) if gap(engine, start) <= 0.0 => (None, start.clone(), Some(start)),
+            Seed::From(start) => (None, easy_end(start)?, None),
+        };
+        let mut b = Bracket {
+            good: End { x: easy.ln(), gap: None },
+            bad: End { x: hard.ln(), gap: None },
+            kept: None,
+            tried: None,
+            slope,
+            direction,
+            aim: -tol / 2.0,
+            best: None,
+            last: first.clone(),
+        };
+        let (g, v) = (gap(engine, &first), score(&first));
+        match at {
+            Some(x) => b.measure(x, g, first, v),
+            None if fallback.is_some() => {}
+            None if g <= 0.0 => b.keep(easy as f32, g, first, v),
+            None => return None,
+        }
         for _ in (0..steps).take_while(|_| !self.opts.stop.requested()) {
-            let mid = (good * bad).sqrt();
-            let mut s = last.clone();
-            engine.descend(&mut s, mid as f32, &self.opts.stop);
-            if fits(engine, &s) {
-                last = s.clone();
-                good = mid;
-                let v = score(&s);
-                if v <= best.1 {
-                    best = (mid as f32, v, s);
-                }
-            } else {
-                bad = mid;
+            let close = b.best.as_ref().is_some_and(|best| best.gap >= -tol);
+            if close || (b.good.x - b.bad.x).abs() <= WIDTH.ln() {
+                break;
+            }
+            let x = next_probe(b.good, b.bad, b.slope, b.aim);
+            let mut s = b.last.clone();
+            engine.descend(&mut s, x.exp() as f32, &self.opts.stop);
+            let (g, v) = (gap(engine, &s), score(&s));
+            b.measure(x, g, s, v);
+        }
+        if let (None, Some(start)) = (&b.best, fallback) {
+            let s = easy_end(start)?;
+            let (g, v) = (gap(engine, &s), score(&s));
+            if g <= 0.0 {
+                b.keep(easy as f32, g, s, v);
             }
         }
-        Some((best.0, best.2))
+        b.best.map(|best| Found { lambda: best.lambda, state: best.state, slope: b.slope })
     }
 
-    /// The search for the aim `fits`: lambda bisected over the whole range with the warm start's
-    /// tiles; dynamic tiles generated and the type budget met at the lambda found; then lambda
-    /// bisected again with those tiles within a factor of 4 of it (else beyond, on the easy side),
-    /// from the same warm start. Returns (engine, state, lambda, mu, dynamic types).
+    /// The search for the aim `gap`: lambda over the whole range with the warm start's tiles;
+    /// dynamic tiles generated, the type budget met and the combined tiles refitted at the lambda
+    /// found; then lambda again with those tiles within a factor of 4 of it, from that tiling
+    /// (else beyond, on the easy side, from the warm start). Returns (engine, state, lambda, mu,
+    /// dynamic types).
     fn budgeted<'p>(
         &self,
         base: Engine<'p>,
         start: &State,
-        fits: &dyn Fn(&Engine, &State) -> bool,
+        gap: Gap,
         direction: Direction,
     ) -> Option<(Engine<'p>, State, f32, Option<f64>, usize)> {
-        let (l1, s1) = self.bisect(&base, start, fits, direction, (LAMBDA_MIN, LAMBDA_MAX), FIRST_STEPS)?;
-        let (engine, s, dynamic) = self.with_dynamic(base, s1, l1);
+        let whole = (LAMBDA_MIN, LAMBDA_MAX);
+        let prior = PRIOR_SLOPE * direction.slope_sign();
+        let first = self.search(&base, Seed::From(start), gap, direction, whole, (FIRST_STEPS, FIRST_TOL), prior)?;
+        let l1 = first.lambda;
+        let (engine, s, dynamic) = self.with_dynamic(base, first.state, l1);
         let (engine, s, mu) = self.within_types(engine, s, l1);
-        let (engine, _) = self.refitted(engine, s, l1, fits);
-        let l1 = l1 as f64;
-        let near = ((l1 / 4.0).max(LAMBDA_MIN), (l1 * 4.0).min(LAMBDA_MAX));
+        let (engine, s) = self.refitted(engine, s, l1, gap, REFIT_ROUNDS_BEFORE);
+        let l = l1 as f64;
+        let near = ((l / 4.0).max(LAMBDA_MIN), (l * 4.0).min(LAMBDA_MAX));
         let far = match direction {
-            Direction::Down => (l1 * 4.0, LAMBDA_MAX),
-            Direction::Up => (LAMBDA_MIN, l1 / 4.0),
+            Direction::Down => (l * 4.0, LAMBDA_MAX),
+            Direction::Up => (LAMBDA_MIN, l / 4.0),
         };
-        let (l, s) = self
-            .bisect(&engine, start, fits, direction, near, REFINE_STEPS)
-            .or_else(|| self.bisect(&engine, start, fits, direction, far, STEPS))?;
-        Some((engine, s, l, mu, dynamic))
+        let found = self
+            .search(&engine, Seed::At(l1, s), gap, direction, near, (REFINE_STEPS, TOL), first.slope)
+            .or_else(|| self.search(&engine, Seed::From(start), gap, direction, far, (STEPS, TOL), prior))?;
+        Some((engine, found.state, found.lambda, mu, dynamic))
     }
 
-    /// Spends what a piece budget leaves: descents at slightly lower prices from the tiling found,
-    /// each kept when it still fits with less error.
-    fn polish(
-        &self,
-        engine: &Engine,
-        (lambda, s): (f32, State),
-        fits: &dyn Fn(&Engine, &State) -> bool,
-    ) -> (f32, State) {
+    /// Spends what a piece budget leaves when the search ended further than [`TOL`] below it:
+    /// descents at slightly lower prices from the tiling found, each kept when it still fits with
+    /// less error.
+    fn polish(&self, engine: &Engine, (lambda, s): (f32, State), gap: Gap) -> (f32, State) {
+        if gap(engine, &s) >= -TOL {
+            return (lambda, s);
+        }
         let error = |s: &State| s.error(&engine.tables(), &|p| engine.densities(p));
         let mut best = (lambda, error(&s), s);
         for f in POLISH.into_iter().take_while(|_| !self.opts.stop.requested()) {
@@ -264,7 +424,7 @@ impl Search<'_> {
             let mut next = best.2.clone();
             engine.descend(&mut next, l, &self.opts.stop);
             let e = error(&next);
-            if fits(engine, &next) && e < best.1 {
+            if gap(engine, &next) <= 0.0 && e < best.1 {
                 best = (l, e, next);
             }
         }
@@ -272,17 +432,18 @@ impl Search<'_> {
     }
 
     /// Lloyd rounds ([`super::refit`]): the combined tiles in use refitted to their pieces, then a
-    /// descent that reassigns the pieces, kept when it still meets the aim `fits` (else the
+    /// descent that reassigns the pieces, kept when it still meets the aim `gap` (else the
     /// refitted tiles alone, which lower the error with the same pieces); until a round stops
-    /// paying.
+    /// paying, `rounds` at most.
     fn refitted<'p>(
         &self,
         mut engine: Engine<'p>,
         mut s: State,
         lambda: f32,
-        fits: &dyn Fn(&Engine, &State) -> bool,
+        gap: Gap,
+        rounds: usize,
     ) -> (Engine<'p>, State) {
-        for _ in (0..REFIT_ROUNDS).take_while(|_| !self.opts.stop.requested()) {
+        for _ in (0..rounds).take_while(|_| !self.opts.stop.requested()) {
             let fitted = refit(&engine, &s);
             if fitted.is_empty() {
                 break;
@@ -296,7 +457,7 @@ impl Search<'_> {
             engine = Engine::new(set, pad, allowed, &self.opts.sizes);
             let mut next = s.clone();
             engine.descend(&mut next, lambda, &self.opts.stop);
-            if fits(&engine, &next) {
+            if gap(&engine, &next) <= 0.0 {
                 s = next;
             }
             if before - engine.objective(&s, lambda) <= REFIT_GAIN * before {
@@ -416,5 +577,33 @@ impl Search<'_> {
             engine.descend(&mut s, lambda, &self.opts.stop);
         }
         (engine, s, mu)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On a gap linear in ln lambda, every rule lands on the aim: regula falsi between two
+    /// measured ends, and the step along the slope from either end alone; a bracket wider than
+    /// [`INTERPOLATE_WITHIN`] is halved, and a probe never leaves the bracket's middle 90%.
+    #[test]
+    fn probes_interpolate_extrapolate_and_bisect() {
+        let (aim, slope) = (-0.0015, -0.5);
+        let gap = |x: f64| slope * (x - 1.0);
+        let end = |x: f64, measured: bool| End { x, gap: measured.then(|| gap(x)) };
+        for (good, bad) in
+            [(end(2.0, true), end(-1.0, true)), (end(2.0, true), end(-1.0, false)), (end(2.0, false), end(-1.0, true))]
+        {
+            let x = next_probe(good, bad, slope, aim);
+            assert!((gap(x) - aim).abs() < 1e-12, "{x}: gap {}", gap(x));
+        }
+        let (good, bad) = (End { x: 10f64.ln(), gap: Some(-0.47) }, End { x: 1e-4f64.ln(), gap: Some(1.44) });
+        let mid = (good.x + bad.x) / 2.0;
+        assert!((next_probe(good, bad, slope, aim) - mid).abs() < 1e-12);
+        assert!((next_probe(End { gap: None, ..good }, End { gap: None, ..bad }, slope, aim) - mid).abs() < 1e-12);
+        // The aim just inside the good end: the probe stops 5% of the bracket away from it.
+        let (good, bad) = (End { x: 0.0, gap: Some(-0.001) }, End { x: -1.0, gap: Some(5.0) });
+        assert!((next_probe(good, bad, slope, -0.0005) + 0.05).abs() < 1e-12);
     }
 }
