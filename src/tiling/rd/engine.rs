@@ -372,12 +372,14 @@ impl Engine<'_> {
         Some(s)
     }
 
-    /// The [`Self::uniform`] tiling of the colour with the least error.
+    /// The [`Self::uniform`] tiling of the colour with the fewest pieces, then the least error:
+    /// under a type budget that kept the tiles of one colour's all-largest tiling (see
+    /// [`super::select`]), that one, so the fallback of a piece budget always reaches P_min.
     pub fn best_uniform(&self) -> Option<State> {
         (0..self.set.colors() as u8)
             .filter_map(|c| self.uniform(c))
-            .map(|s| (s.error(&self.tables(), &|p| self.densities(p)), s))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, s)| s)
+            .map(|s| (s.pieces_count(self.pad), s.error(&self.tables(), &|p| self.densities(p)), s))
+            .min_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)))
+            .map(|(_, _, s)| s)
     }
 }
