@@ -42,9 +42,10 @@ const POLISH: [f64; 3] = [0.98, 0.96, 0.93];
 const TOL: f64 = 0.003;
 /// Rounds of dynamic generation.
 const DYNAMIC_ROUNDS: usize = 3;
-/// Rounds of refitting the combined tiles to their pieces at most (see [`super::refit`]): after
-/// the final search, and before the second search (which the final rounds follow).
+/// Rounds of refitting the combined tiles to their pieces at most (see [`super::refit`]) after
+/// the final search.
 const REFIT_ROUNDS: usize = 4;
+/// Rounds of refitting before the second search (the final rounds follow it).
 const REFIT_ROUNDS_BEFORE: usize = 2;
 /// Stop refitting once a round lowers the objective by less than this fraction of it.
 const REFIT_GAIN: f64 = 1e-3;
@@ -189,8 +190,9 @@ impl Direction {
     }
 }
 
-/// Where a lambda search starts: a state to descend from at the range's easy end (the end that
-/// meets the aim), or a state already descended at a lambda within the range.
+/// Where a lambda search starts: the warm start (the descents start from it when it meets the aim,
+/// else from it descended at the range's easy end, the end that meets the aim), or a state
+/// already descended at a lambda within the range.
 enum Seed<'s> {
     From(&'s State),
     At(f32, State),
@@ -299,7 +301,7 @@ impl Search<'_> {
     /// A search for lambda within `(lo, hi)` that meets the aim `gap` within `tol` below its bound:
     /// regula falsi on ln lambda (see [`next_probe`], Illinois-weighted when one end is kept twice),
     /// `steps` descents at most, ending early once the best tiling is within `tol` or the bracket
-    /// within a factor of [`WIDTH`]. Each descent starts from the last tiling that met the aim (the
+    /// within a factor of [`WIDTH`]; `slope` is the gap's slope assumed until one is measured. Each descent starts from the last tiling that met the aim (the
     /// nearest price tried that meets it), else from the seed. Returns the tiling that meets the
     /// aim with the least error (`Down`) or the fewest pieces (`Up`); `None` when none does.
     fn search(
@@ -309,8 +311,7 @@ impl Search<'_> {
         gap: Gap,
         direction: Direction,
         (lo, hi): (f64, f64),
-        (steps, tol): (usize, f64),
-        slope: f64,
+        (steps, tol, slope): (usize, f64, f64),
     ) -> Option<Found> {
         let (easy, hard) = match direction {
             Direction::Down => (hi, lo),
@@ -393,7 +394,7 @@ impl Search<'_> {
     ) -> Option<(Engine<'p>, State, f32, Option<f64>, usize)> {
         let whole = (LAMBDA_MIN, LAMBDA_MAX);
         let prior = PRIOR_SLOPE * direction.slope_sign();
-        let first = self.search(&base, Seed::From(start), gap, direction, whole, (FIRST_STEPS, FIRST_TOL), prior)?;
+        let first = self.search(&base, Seed::From(start), gap, direction, whole, (FIRST_STEPS, FIRST_TOL, prior))?;
         let l1 = first.lambda;
         let (engine, s, dynamic) = self.with_dynamic(base, first.state, l1);
         let (engine, s, mu) = self.within_types(engine, s, l1);
@@ -405,8 +406,8 @@ impl Search<'_> {
             Direction::Up => (LAMBDA_MIN, l / 4.0),
         };
         let found = self
-            .search(&engine, Seed::At(l1, s), gap, direction, near, (REFINE_STEPS, TOL), first.slope)
-            .or_else(|| self.search(&engine, Seed::From(start), gap, direction, far, (STEPS, TOL), prior))?;
+            .search(&engine, Seed::At(l1, s), gap, direction, near, (REFINE_STEPS, TOL, first.slope))
+            .or_else(|| self.search(&engine, Seed::From(start), gap, direction, far, (STEPS, TOL, prior)))?;
         Some((engine, found.state, found.lambda, mu, dynamic))
     }
 
