@@ -164,11 +164,11 @@ fn avg_max(p: &Problem, sum: u64, max: u32) -> u64 {
 
 /// Lowers the full Eq. 1 error by recolouring one internal edge at a time while that helps. A
 /// trial changes the two cells beside the edge, so only their nearest variants are looked up
-/// again ([`Problem::error`] of the colouring, kept up to date in `tile`).
+/// again ([`Problem::densities`] of the colouring, kept up to date in `tile`).
 fn refine(p: &Problem, cells: &mut [[u8; 4]]) {
     let k = p.k;
     let density = |cells: &[[u8; 4]], c: usize| p.nearest(c, p.index(cells[c])).1;
-    let mut tile: Vec<u16> = (0..k * k).map(|c| density(cells, c)).collect();
+    let mut tile = p.densities(cells);
     let mut best = p.tile_error(&tile);
     loop {
         let mut improved = false;

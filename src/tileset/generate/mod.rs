@@ -87,8 +87,12 @@ impl Problem {
 
     /// The integer Eq. 1 error of a complete colouring, each cell taking its nearest variant.
     pub fn error(&self, cells: &[[u8; 4]]) -> u32 {
-        let tile: Vec<u16> = cells.iter().enumerate().map(|(c, &t)| self.nearest(c, self.index(t)).1).collect();
-        self.tile_error(&tile)
+        self.tile_error(&self.densities(cells))
+    }
+
+    /// The quantised densities of a complete colouring, each cell at its nearest variant.
+    pub fn densities(&self, cells: &[[u8; 4]]) -> Vec<u16> {
+        cells.iter().enumerate().map(|(c, &t)| self.nearest(c, self.index(t)).1).collect()
     }
 
     fn tile_error(&self, tile: &[u16]) -> u32 {

@@ -73,9 +73,14 @@ impl<'a> Engine<'a> {
         rotate_square(&t.density, t.k, p.rotation).iter().map(|&d| d as f32).collect()
     }
 
+    /// Total cell error of `s` with this engine's tiles (see [`State::error`]).
+    pub fn error(&self, s: &State) -> f64 {
+        s.error(&self.tables(), &|p| self.densities(p))
+    }
+
     /// Cell error + lambda x pieces.
     pub fn objective(&self, s: &State, lambda: f32) -> f64 {
-        s.error(&self.tables(), &|p| self.densities(p)) + lambda as f64 * s.pieces_count(self.pad) as f64
+        self.error(s) + lambda as f64 * s.pieces_count(self.pad) as f64
     }
 
     /// Minimises the objective from `s` by block steps and strip moves (see the module docs);
@@ -378,7 +383,7 @@ impl Engine<'_> {
     pub fn best_uniform(&self) -> Option<State> {
         (0..self.set.colors() as u8)
             .filter_map(|c| self.uniform(c))
-            .map(|s| (s.pieces_count(self.pad), s.error(&self.tables(), &|p| self.densities(p)), s))
+            .map(|s| (s.pieces_count(self.pad), self.error(&s), s))
             .min_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)))
             .map(|(_, _, s)| s)
     }

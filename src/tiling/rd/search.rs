@@ -318,7 +318,7 @@ impl Search<'_> {
             Direction::Up => (lo, hi),
         };
         let score = |s: &State| match direction {
-            Direction::Down => s.error(&engine.tables(), &|p| engine.densities(p)),
+            Direction::Down => engine.error(s),
             Direction::Up => s.pieces_count(engine.pad) as f64,
         };
         // The easy end, from the warm start, else (a piece budget) from the all-largest tiling in
@@ -418,13 +418,12 @@ impl Search<'_> {
         if gap(engine, &s) >= -TOL {
             return (lambda, s);
         }
-        let error = |s: &State| s.error(&engine.tables(), &|p| engine.densities(p));
-        let mut best = (lambda, error(&s), s);
+        let mut best = (lambda, engine.error(&s), s);
         for f in POLISH.into_iter().take_while(|_| !self.opts.stop.requested()) {
             let l = (lambda as f64 * f) as f32;
             let mut next = best.2.clone();
             engine.descend(&mut next, l, &self.opts.stop);
-            let e = error(&next);
+            let e = engine.error(&next);
             if gap(engine, &next) <= 0.0 && e < best.1 {
                 best = (l, e, next);
             }
@@ -471,9 +470,7 @@ impl Search<'_> {
     /// The objective's error of a state (the perceived error needs its plan).
     fn error_of(&self, engine: &Engine, s: &State) -> f64 {
         match self.opts.objective {
-            Objective::Cell => {
-                s.error(&engine.tables(), &|p| engine.densities(p)) / (self.map.cols * self.map.rows) as f64
-            }
+            Objective::Cell => engine.error(s) / (self.map.cols * self.map.rows) as f64,
             Objective::Perceived => {
                 let mapping = Mapping { mode: crate::density::RangeMode::Linear, range: (0.0, 1.0) };
                 let plan = engine.plan(s, self.map, mapping, self.opts.objective, self.opts.sigma);
