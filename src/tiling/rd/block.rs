@@ -129,9 +129,26 @@ struct Solver<'p, 'a> {
 }
 
 /// Solves a block exactly; `h` and `v` are the current local edges (kept inside pieces).
+///
+/// A 4 x 4 piece that costs no more than [`split_bound`] is the optimum without the quadrants'
+/// tables (the common case in smooth regions at high prices).
 pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
     assert!(p.b == 2 || p.b == 4, "blocks are 2 x 2 or 4 x 4");
     assert!(p.n <= MAX_COLORS);
+    let whole = whole(p);
+    if let Some((cost, tuple)) = whole.filter(|&(c, _)| p.b == 4 && c <= split_bound(p) - BOUND_MARGIN * c.abs()) {
+        return whole_solution(p, cost, tuple, h, v);
+    }
+    solve_exhaustive(p, whole, h, v)
+}
+
+/// The relative margin by which a 4 x 4 piece must beat [`split_bound`] to skip the quadrants:
+/// the bound and the split's exact cost add in different orders, so a near tie goes to the full
+/// step, which decides it as it always has.
+const BOUND_MARGIN: f32 = 1e-5;
+
+/// [`solve`] by the quadrants' tables and the cross, always; `whole` is [`whole`] of `p`.
+fn solve_exhaustive(p: &BlockProblem, whole: Option<(f32, usize)>, h: &[u8], v: &[u8]) -> BlockSolution {
     let s = Solver::new(p);
     let mut out = BlockSolution { cost: 0.0, pieces: Vec::new(), h: h.to_vec(), v: v.to_vec() };
     let n2 = p.n * p.n;
@@ -178,12 +195,8 @@ pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
             }
         }
     }
-    let whole = s.whole();
     if let Some((cost, tuple)) = whole.filter(|&(c, _)| c <= split) {
-        out.cost = cost;
-        s.set_sides_whole(tuple, &mut out);
-        out.pieces.push((0, 0, 4, tuple));
-        return out;
+        return whole_solution(p, cost, tuple, h, v);
     }
     out.cost = split;
     let (l, m) = arg;
@@ -194,6 +207,75 @@ pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
     s.set_quadrant(quads[2], &mut sw, l * n2 + m, &mut out);
     s.set_quadrant(quads[3], &mut se, r * n2 + m, &mut out);
     out
+}
+
+/// The b x b piece (b = 4): (cost, side tuple); `None` when no piece may go.
+fn whole(p: &BlockProblem) -> Option<(f32, usize)> {
+    let table = p.whole?;
+    let (n, b) = (p.n, p.b);
+    let su: Vec<[f32; MAX_COLORS]> = (0..4)
+        .map(|d| {
+            let mut s = [0f32; MAX_COLORS];
+            for (c, v) in s.iter_mut().enumerate().take(n) {
+                *v = (0..b).map(|i| p.unary[(d * b + i) * MAX_COLORS + c]).sum();
+            }
+            s
+        })
+        .collect();
+    let mut best: Option<(f32, usize)> = None;
+    for (t, &e) in table.iter().enumerate() {
+        let sides = Solver::slots(n, t);
+        let c = e + p.lambda + (0..4).map(|d| su[d][sides[d] as usize]).sum::<f32>();
+        if best.is_none_or(|(b, _)| c < b) {
+            best = Some((c, t));
+        }
+    }
+    best
+}
+
+/// The block as one b x b piece with side tuple `tuple`: its side colours on the border edges.
+fn whole_solution(p: &BlockProblem, cost: f32, tuple: usize, h: &[u8], v: &[u8]) -> BlockSolution {
+    let b = p.b;
+    let mut out = BlockSolution { cost, pieces: vec![(0, 0, b, tuple)], h: h.to_vec(), v: v.to_vec() };
+    let sides = Solver::slots(p.n, tuple);
+    for i in 0..b {
+        out.h[i] = sides[N];
+        out.h[b * b + i] = sides[S];
+        out.v[i * (b + 1)] = sides[W];
+        out.v[i * (b + 1) + b] = sides[E];
+    }
+    out
+}
+
+/// A lower bound on every split of a 4 x 4 block (four quadrants, each one 2 x 2 piece or four
+/// cells): each quadrant at the lesser of its piece's least cost and its cells' least costs, with
+/// every cell at its best tuple and every border edge at its best colour, as if no two of them
+/// had to agree on a shared edge.
+fn split_bound(p: &BlockProblem) -> f32 {
+    let (n, b) = (p.n, p.b);
+    let nt = n.pow(4);
+    let least = |xs: &[f32]| xs.iter().fold(f32::INFINITY, |m, &x| m.min(x));
+    let edge = |side: usize, pos: usize| least(&p.unary[(side * b + pos) * MAX_COLORS..][..n]);
+    let mut cells: Vec<f32> = (0..b * b).map(|c| least(&p.cell[c * nt..][..nt])).collect();
+    // The border edges each touch one cell of the block, and the quadrant that holds it.
+    let mut sides = [0f32; 4];
+    for pos in 0..b {
+        let at = [(N, pos, 0), (E, b - 1, pos), (S, pos, b - 1), (W, 0, pos)];
+        for (side, x, y) in at {
+            let e = edge(side, pos);
+            cells[y * b + x] += e;
+            sides[(y / 2) * 2 + x / 2] += e;
+        }
+    }
+    (0..4)
+        .map(|q| {
+            let (ox, oy) = ((q % 2) * 2, (q / 2) * 2);
+            let four: f32 =
+                [(0, 0), (1, 0), (0, 1), (1, 1)].iter().map(|&(dx, dy)| cells[(oy + dy) * b + ox + dx]).sum();
+            let piece = p.quad[q].map_or(f32::INFINITY, |t| least(t) + p.lambda + sides[q]);
+            four.min(piece)
+        })
+        .sum()
 }
 
 impl<'p, 'a> Solver<'p, 'a> {
@@ -407,42 +489,6 @@ impl<'p, 'a> Solver<'p, 'a> {
 
     fn quad_index(&self, q: Quadrant) -> usize {
         (q.oy / 2) * (self.p.b / 2) + q.ox / 2
-    }
-
-    /// The b x b piece (b = 4): (cost, side tuple).
-    fn whole(&self) -> Option<(f32, usize)> {
-        let table = self.p.whole?;
-        let (n, b) = (self.p.n, self.p.b);
-        let su: Vec<[f32; MAX_COLORS]> = (0..4)
-            .map(|d| {
-                let mut s = [0f32; MAX_COLORS];
-                for (c, v) in s.iter_mut().enumerate().take(n) {
-                    *v = (0..b).map(|i| self.p.unary[(d * b + i) * MAX_COLORS + c]).sum();
-                }
-                s
-            })
-            .collect();
-        let mut best: Option<(f32, usize)> = None;
-        for t in 0..self.nt {
-            let sides = Self::slots(n, t);
-            let c = table[t] + self.p.lambda + (0..4).map(|d| su[d][sides[d] as usize]).sum::<f32>();
-            if best.is_none_or(|(b, _)| c < b) {
-                best = Some((c, t));
-            }
-        }
-        best
-    }
-
-    /// Writes side colours of the whole block's piece onto its border edges.
-    fn set_sides_whole(&self, tuple: usize, out: &mut BlockSolution) {
-        let b = self.p.b;
-        let sides = Self::slots(self.p.n, tuple);
-        for i in 0..b {
-            out.h[i] = sides[N];
-            out.h[b * b + i] = sides[S];
-            out.v[i * (b + 1)] = sides[W];
-            out.v[i * (b + 1) + b] = sides[E];
-        }
     }
 
     /// Local edge slot of unit edge `i` (0 or 1) of side `d` of quadrant `q`: (horizontal, index).
@@ -851,5 +897,32 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The 4 x 4 piece's shortcut is exact: the bound is at most the best split (the full step
+    /// with the piece left out), and the step returns what the full step returns, on random
+    /// three-colour problems where the piece often wins (cheap piece and border edges) and where
+    /// it seldom does.
+    #[test]
+    fn the_whole_piece_shortcut_is_exact() {
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let mut taken = 0;
+        for case in 0..300 {
+            let mut o = Owned::random(&mut rng, 3, 4, [16, 12, 0][case % 3]);
+            if case % 2 == 0 {
+                o.unary.iter_mut().for_each(|u| *u *= 0.05);
+                if let Some(w) = o.whole.as_mut() {
+                    w.iter_mut().for_each(|e| *e *= 0.05);
+                }
+            }
+            let p = o.problem();
+            let (h, v) = (vec![0u8; 20], vec![0u8; 20]);
+            let split = solve_exhaustive(&p, None, &h, &v).cost;
+            let bound = split_bound(&p);
+            assert!(bound <= split + 1e-5 * split.abs(), "case {case}: bound {bound} above the best split {split}");
+            assert_eq!(solve(&p, &h, &v), solve_exhaustive(&p, whole(&p), &h, &v), "case {case}");
+            taken += whole(&p).is_some_and(|(c, _)| c <= bound - BOUND_MARGIN * c.abs()) as usize;
+        }
+        assert!(taken >= 30, "the shortcut was taken in {taken} of 300 cases");
     }
 }
