@@ -44,15 +44,18 @@ fn worth(engine: &Engine, s: &State, lambda: f32) -> BTreeMap<(bool, usize), f64
     let t = engine.tables();
     let (combined, _) = used(engine, s);
     let mut out = BTreeMap::new();
+    // Each block's optimum with every tile, solved once for all the tiles it holds.
+    let optimum: Vec<f32> = (0..s.pieces.len())
+        .into_par_iter()
+        .map(|b| if s.pieces[b].is_empty() { 0.0 } else { s.block_optimum(&t, lambda, b, None) })
+        .collect();
     let per_tile: Vec<(usize, f64)> = combined
         .par_iter()
         .map(|&tile| {
             let blocks: Vec<usize> =
                 (0..s.pieces.len()).filter(|&b| s.pieces[b].iter().any(|p| p.tile == tile)).collect();
-            let loss = blocks
-                .iter()
-                .map(|&b| (s.block_optimum(&t, lambda, b, Some(tile)) - s.block_optimum(&t, lambda, b, None)) as f64)
-                .sum::<f64>();
+            let loss =
+                blocks.iter().map(|&b| (s.block_optimum(&t, lambda, b, Some(tile)) - optimum[b]) as f64).sum::<f64>();
             (tile, loss.max(0.0))
         })
         .collect();
