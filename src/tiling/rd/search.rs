@@ -128,7 +128,7 @@ pub fn tile_rd(
             base.descend(&mut s, l, &opts.stop);
             let (engine, s, dynamic) = search.with_dynamic(base, s, l);
             let (engine, s, mu) = search.within_types(engine, s, l);
-            let (engine, s) = search.refitted(engine, s, l, &|_: &Engine, _: &State| 0.0, REFIT_ROUNDS);
+            let (engine, s) = search.refitted(engine, s, l, &|_: &Engine, _: &State, _: &State| true, REFIT_ROUNDS);
             (engine, s, l, mu, dynamic)
         }
         Aim::Pieces(p) => {
@@ -136,7 +136,8 @@ pub fn tile_rd(
             let (engine, s, l, mu, dynamic) =
                 search.budgeted(base, &start, &gap, Direction::Down).ok_or_else(|| search.missed_pieces(p, p_min))?;
             let (l, s) = search.polish(&engine, (l, s), &gap);
-            let (engine, s) = search.refitted(engine, s, l, &gap, REFIT_ROUNDS);
+            let less_error = |e: &Engine, next: &State, s: &State| gap(e, next) <= 0.0 && e.error(next) <= e.error(s);
+            let (engine, s) = search.refitted(engine, s, l, &less_error, REFIT_ROUNDS);
             (engine, s, l, mu, dynamic)
         }
         Aim::Error(bound) => {
@@ -144,7 +145,10 @@ pub fn tile_rd(
             let (engine, s, l, mu, dynamic) = search.budgeted(base, &start, &gap, Direction::Up).ok_or_else(|| {
                 Error::Budget(format!("no tiling found reaches error {bound}: the elementary tiles alone miss it"))
             })?;
-            let (engine, s) = search.refitted(engine, s, l, &gap, REFIT_ROUNDS);
+            let fewer_pieces = |e: &Engine, next: &State, s: &State| {
+                gap(e, next) <= 0.0 && next.pieces_count(e.pad) <= s.pieces_count(e.pad)
+            };
+            let (engine, s) = search.refitted(engine, s, l, &fewer_pieces, REFIT_ROUNDS);
             (engine, s, l, mu, dynamic)
         }
     };
@@ -170,6 +174,10 @@ pub fn tile_rd(
 /// How far a tiling is from an aim: ln(value / bound) for the pieces or the error, so the aim is
 /// met exactly when it is at most 0, and a relative miss reads the same at every size.
 type Gap<'g> = &'g dyn Fn(&Engine, &State) -> f64;
+
+/// Whether a refit round's descended tiling (second) replaces the one before it (third), both
+/// under the refitted tiles (see [`Search::refitted`]).
+type Keep<'k> = &'k dyn Fn(&Engine, &State, &State) -> bool;
 
 /// Whether a budget is met at high lambda (pieces: search down for the least error) or at low
 /// lambda (an error bound: search up for the fewest pieces).
@@ -301,8 +309,9 @@ impl Search<'_> {
     /// A search for lambda within `(lo, hi)` that meets the aim `gap` within `tol` below its bound:
     /// regula falsi on ln lambda (see [`next_probe`], Illinois-weighted when one end is kept twice),
     /// `steps` descents at most, ending early once the best tiling is within `tol` or the bracket
-    /// within a factor of [`WIDTH`]; `slope` is the gap's slope assumed until one is measured. Each descent starts from the last tiling that met the aim (the
-    /// nearest price tried that meets it), else from the seed. Returns the tiling that meets the
+    /// within a factor of [`WIDTH`]; `slope` is the gap's slope assumed until one is measured. Each
+    /// descent starts from the last tiling that met the aim (the nearest price tried that meets
+    /// it), else from the seed. Returns the tiling that meets the
     /// aim with the least error (`Down`) or the fewest pieces (`Up`); `None` when none does.
     fn search(
         &self,
@@ -398,7 +407,13 @@ impl Search<'_> {
         let l1 = first.lambda;
         let (engine, s, dynamic) = self.with_dynamic(base, first.state, l1);
         let (engine, s, mu) = self.within_types(engine, s, l1);
-        let (engine, s) = self.refitted(engine, s, l1, gap, REFIT_ROUNDS_BEFORE);
+        let (engine, s) = self.refitted(
+            engine,
+            s,
+            l1,
+            &|e: &Engine, next: &State, _: &State| gap(e, next) <= 0.0,
+            REFIT_ROUNDS_BEFORE,
+        );
         let l = l1 as f64;
         let near = ((l / 4.0).max(LAMBDA_MIN), (l * 4.0).min(LAMBDA_MAX));
         let far = match direction {
@@ -432,15 +447,18 @@ impl Search<'_> {
     }
 
     /// Lloyd rounds ([`super::refit`]): the combined tiles in use refitted to their pieces, then a
-    /// descent that reassigns the pieces, kept when it still meets the aim `gap` (else the
-    /// refitted tiles alone, which lower the error with the same pieces); until a round stops
-    /// paying, `rounds` at most.
+    /// descent that reassigns the pieces, kept when `keep(engine, descended, before)` says so
+    /// under the refitted tiles (else the refitted tiles alone, which lower the error with the
+    /// same pieces): a budget's last rounds keep a tiling that still meets it and is better for
+    /// it (less error within a piece budget, fewer pieces within an error bound), since a lower
+    /// objective at the same price can trade error for pieces; until a round stops paying,
+    /// `rounds` at most.
     fn refitted<'p>(
         &self,
         mut engine: Engine<'p>,
         mut s: State,
         lambda: f32,
-        gap: Gap,
+        keep: Keep,
         rounds: usize,
     ) -> (Engine<'p>, State) {
         for _ in (0..rounds).take_while(|_| !self.opts.stop.requested()) {
@@ -457,7 +475,7 @@ impl Search<'_> {
             engine = Engine::new(set, pad, allowed, &self.opts.sizes);
             let mut next = s.clone();
             engine.descend(&mut next, lambda, &self.opts.stop);
-            if gap(&engine, &next) <= 0.0 {
+            if keep(&engine, &next, &s) {
                 s = next;
             }
             if before - engine.objective(&s, lambda) <= REFIT_GAIN * before {
