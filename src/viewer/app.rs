@@ -511,28 +511,41 @@ impl Viewer {
 
     fn status_bar(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
-            if self.running() {
-                let p = &self.worker.progress;
-                let done = p.done.load(std::sync::atomic::Ordering::Relaxed) as f32 / 1000.0;
-                let stage = p.stage.lock().unwrap_or_else(|e| e.into_inner()).clone();
-                ui.add(egui::ProgressBar::new(done.max(0.02)).desired_width(160.0).text(stage));
-                if ui.button("Cancel").on_hover_text("stop this tiling; the plan shown stays").clicked() {
-                    self.cancel();
-                }
-            }
             if self.mode == Mode::Brick {
                 ui.label(self.brick.hover.clone().unwrap_or_else(|| self.brick.status()));
-                return;
+            } else {
+                if self.preview {
+                    ui.label("preview (low resolution)");
+                }
+                if let Some(h) = &self.hover {
+                    ui.label(h.as_str());
+                } else if !self.status.is_empty() {
+                    ui.label(self.status.as_str());
+                } else if let Some(s) = &self.scene {
+                    ui.label(stats::summary(s));
+                }
             }
-            if self.preview {
-                ui.label("preview (low resolution)");
-            }
-            if let Some(h) = &self.hover {
-                ui.label(h.as_str());
-            } else if !self.status.is_empty() {
-                ui.label(self.status.as_str());
-            } else if let Some(s) = &self.scene {
-                ui.label(stats::summary(s));
+            // The running tiling's progress and Cancel, at the right end. They are laid out, hidden,
+            // when nothing runs, so that egui knows their state when a tiling starts: otherwise
+            // it draws an extra frame to style them, which under lavapipe takes the CPU from the
+            // tiling.
+            let running = self.running();
+            let layout = egui::Layout::right_to_left(egui::Align::Center);
+            let cancel = ui
+                .with_layout(layout, |ui| {
+                    if !running {
+                        ui.set_invisible();
+                    }
+                    let cancel = ui.button("Cancel").on_hover_text("stop this tiling; the plan shown stays").clicked();
+                    let p = &self.worker.progress;
+                    let done = p.done.load(std::sync::atomic::Ordering::Relaxed) as f32 / 1000.0;
+                    let stage = p.stage.lock().unwrap_or_else(|e| e.into_inner()).clone();
+                    ui.add(egui::ProgressBar::new(done.max(0.02)).desired_width(160.0).text(stage));
+                    cancel
+                })
+                .inner;
+            if running && cancel {
+                self.cancel();
             }
         });
     }

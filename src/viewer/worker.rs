@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use super::params::{Aim, Params};
 use super::pipeline::{Input, Scene, Tiler, Times};
@@ -17,6 +18,11 @@ use crate::tiling::Stop;
 
 /// Grids with more cells than this are previewed at a quarter of their columns first.
 pub const PREVIEW_CELLS: usize = 40_000;
+
+/// The window is woken to draw the progress of a tiling only once it has run this long: under
+/// lavapipe each frame takes the CPU from the tiling for about 20 ms, and a psi change at 200^2
+/// cells is done in about 100 ms (the bar drawn with the change stays until the result).
+const PROGRESS_AFTER: Duration = Duration::from_millis(150);
 
 pub enum Request {
     Tile { generation: u64, input: Arc<Input>, params: Params },
@@ -81,6 +87,8 @@ impl Worker {
         let sweep_latest = Arc::new(AtomicU64::new(0));
         let progress = Arc::new(Progress::default());
         let repaint = Arc::new(Mutex::new(None::<egui::Context>));
+        let (started, timer) = channel();
+        let running = Arc::new(AtomicU64::new(0));
         let job = Job {
             requests,
             replies,
@@ -89,11 +97,19 @@ impl Worker {
             progress: progress.clone(),
             repaint: repaint.clone(),
             gpu,
+            running: running.clone(),
+            started,
         };
         let thread = std::thread::Builder::new()
             .name("wangfab-viewer-tiling".into())
             .spawn(move || job.run())
             .expect("the tiling thread starts");
+        let waker = repaint.clone();
+        // Ends when the job thread does (its sender dropped).
+        std::thread::Builder::new()
+            .name("wangfab-viewer-progress".into())
+            .spawn(move || wake_when_long(timer, &running, &waker))
+            .expect("the progress thread starts");
         Worker { tx: Some(tx), rx, latest, sweep_latest, progress, repaint, thread: Some(thread) }
     }
 
@@ -166,6 +182,23 @@ struct Job {
     progress: Arc<Progress>,
     repaint: Arc<Mutex<Option<egui::Context>>>,
     gpu: Option<Arc<GpuContext>>,
+    /// The generation + 1 of the tiling running, 0 when none.
+    running: Arc<AtomicU64>,
+    /// Tells the progress thread when each tiling started (see [`wake_when_long`]).
+    started: Sender<(u64, Instant)>,
+}
+
+/// Wakes the window once each tiling `started` has run [`PROGRESS_AFTER`], when it is still
+/// `running`, so that its progress is drawn.
+fn wake_when_long(started: Receiver<(u64, Instant)>, running: &AtomicU64, repaint: &Mutex<Option<egui::Context>>) {
+    for (generation, at) in started {
+        std::thread::sleep((at + PROGRESS_AFTER).saturating_duration_since(Instant::now()));
+        if running.load(Ordering::SeqCst) == generation + 1
+            && let Some(ctx) = &*repaint.lock().unwrap_or_else(|e| e.into_inner())
+        {
+            ctx.request_repaint();
+        }
+    }
 }
 
 /// A sweep in progress: the points still to tile.
@@ -228,11 +261,14 @@ impl Job {
         self.wake();
     }
 
-    /// Moves the progress bar, and wakes the window to draw it (it does not repaint on a timer:
+    /// Moves the progress bar of the tiling that started at `since`, and wakes the window to draw
+    /// it once the tiling has run [`PROGRESS_AFTER`] (the window does not repaint on a timer:
     /// under lavapipe each frame would take the CPU from the tiling).
-    fn stage(&self, done: u32, stage: &str) {
+    fn stage(&self, since: Instant, done: u32, stage: &str) {
         self.progress.set(done, stage);
-        self.wake();
+        if since.elapsed() >= PROGRESS_AFTER {
+            self.wake();
+        }
     }
 
     fn wake(&self) {
@@ -249,11 +285,20 @@ impl Job {
         if self.stale(generation) {
             return;
         }
+        let since = Instant::now();
+        self.running.store(generation + 1, Ordering::SeqCst);
+        // The progress thread only ends with this one.
+        let _ = self.started.send((generation, since));
+        self.tile_now(tiler, generation, input, params, since);
+        self.running.store(0, Ordering::SeqCst);
+    }
+
+    fn tile_now(&self, tiler: &mut Tiler, generation: u64, input: &Input, params: &Params, since: Instant) {
         let (cols, rows) = input.grid(params.cols);
         // A newer change or Cancel stops the searches at their next step.
         let stop = until_superseded(&self.latest, generation);
         if matches!(input, Input::Field(_)) && cols * rows > PREVIEW_CELLS {
-            self.stage(50, "preview");
+            self.stage(since, 50, "preview");
             let preview = Params { cols: (cols / 4).max(4), ..params.clone() };
             if let Ok((scene, times)) = tiler.tile_until(input, &preview, preview.cols, &stop) {
                 if self.stale(generation) {
@@ -266,9 +311,10 @@ impl Job {
         if self.stale(generation) {
             return;
         }
-        self.stage(300, &format!("tiling {cols} x {rows}"));
+        self.stage(since, 300, &format!("tiling {cols} x {rows}"));
         let result = tiler.tile_until(input, params, params.cols, &stop);
-        self.stage(1000, "done");
+        // The reply wakes the window.
+        self.progress.set(1000, "done");
         if self.stale(generation) {
             return;
         }
@@ -301,5 +347,37 @@ fn take(tiler: &mut Tiler, r: Request, tile: &mut Option<(u64, Arc<Input>, Param
             *sweep = Some(Sweep { generation, input, params, psis });
         }
         Request::TileSet(set) => tiler.set_base(set.map(|s| *s)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::AtomicUsize;
+
+    /// How many times [`wake_when_long`] wakes a window for one tiling that started `ago`, of
+    /// `generation`, while `running` holds the running tiling's generation + 1.
+    fn wakes(generation: u64, ago: Duration, running: u64) -> usize {
+        let ctx = egui::Context::default();
+        let count = Arc::new(AtomicUsize::new(0));
+        let seen = count.clone();
+        ctx.set_request_repaint_callback(move |_| {
+            seen.fetch_add(1, Ordering::SeqCst);
+        });
+        let (tx, rx) = channel();
+        tx.send((generation, Instant::now() - ago)).unwrap();
+        drop(tx);
+        wake_when_long(rx, &AtomicU64::new(running), &Mutex::new(Some(ctx)));
+        count.load(Ordering::SeqCst)
+    }
+
+    /// A tiling still running after the delay wakes the window once; one that ended, or was
+    /// replaced by a newer one, does not.
+    #[test]
+    fn only_a_tiling_still_running_after_the_delay_wakes_the_window() {
+        assert_eq!(wakes(5, Duration::ZERO, 6), 1, "still running");
+        assert_eq!(wakes(5, Duration::from_secs(1), 6), 1, "still running, started long ago");
+        assert_eq!(wakes(5, Duration::ZERO, 0), 0, "ended");
+        assert_eq!(wakes(5, Duration::ZERO, 8), 0, "replaced by generation 7");
     }
 }
