@@ -293,6 +293,8 @@ impl Job {
         self.running.store(0, Ordering::SeqCst);
     }
 
+    /// [`Self::tile`]'s work: the preview of a large grid, then the tiling, for the job that
+    /// started at `since`.
     fn tile_now(&self, tiler: &mut Tiler, generation: u64, input: &Input, params: &Params, since: Instant) {
         let (cols, rows) = input.grid(params.cols);
         // A newer change or Cancel stops the searches at their next step.
