@@ -193,11 +193,16 @@ struct Job {
 fn wake_when_long(started: Receiver<(u64, Instant)>, running: &AtomicU64, repaint: &Mutex<Option<egui::Context>>) {
     for (generation, at) in started {
         std::thread::sleep((at + PROGRESS_AFTER).saturating_duration_since(Instant::now()));
-        if running.load(Ordering::SeqCst) == generation + 1
-            && let Some(ctx) = &*repaint.lock().unwrap_or_else(|e| e.into_inner())
-        {
-            ctx.request_repaint();
+        if running.load(Ordering::SeqCst) == generation + 1 {
+            wake(repaint);
         }
+    }
+}
+
+/// Asks the window (once it has given its context) for a frame.
+fn wake(repaint: &Mutex<Option<egui::Context>>) {
+    if let Some(ctx) = &*repaint.lock().unwrap_or_else(|e| e.into_inner()) {
+        ctx.request_repaint();
     }
 }
 
@@ -258,7 +263,7 @@ impl Job {
     fn reply(&self, r: Reply) {
         // The window may have closed; nothing to do then.
         let _ = self.replies.send(r);
-        self.wake();
+        wake(&self.repaint);
     }
 
     /// Moves the progress bar of the tiling that started at `since`, and wakes the window to draw
@@ -267,13 +272,7 @@ impl Job {
     fn stage(&self, since: Instant, done: u32, stage: &str) {
         self.progress.set(done, stage);
         if since.elapsed() >= PROGRESS_AFTER {
-            self.wake();
-        }
-    }
-
-    fn wake(&self) {
-        if let Some(ctx) = &*self.repaint.lock().unwrap_or_else(|e| e.into_inner()) {
-            ctx.request_repaint();
+            wake(&self.repaint);
         }
     }
 
