@@ -311,8 +311,8 @@ impl Search<'_> {
     /// `steps` descents at most, ending early once the best tiling is within `tol` or the bracket
     /// within a factor of [`WIDTH`]; `slope` is the gap's slope assumed until one is measured. Each
     /// descent starts from the last tiling that met the aim (the nearest price tried that meets
-    /// it), else from the seed. Returns the tiling that meets the
-    /// aim with the least error (`Down`) or the fewest pieces (`Up`); `None` when none does.
+    /// it), else from the seed. Returns the tiling that meets the aim with the least error
+    /// (`Down`) or the fewest pieces (`Up`); `None` when none does.
     fn search(
         &self,
         engine: &Engine,
