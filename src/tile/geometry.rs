@@ -75,7 +75,14 @@ impl TileGeometry {
     /// The outer boundary: clockwise (in y-down coordinates) from the left end of the north segment,
     /// along each edge segment and then around the corner bite to the next edge.
     fn outer(&self) -> Vec<DVec2> {
-        let p = self.shape.exponent;
+        let q = 2.0 / self.shape.exponent;
+        // (sin, cos) of each point's angle, the same at every corner. The ends are set exactly:
+        // cos(pi/2) is 6e-17 in floating point, and its 2/p-th power is far from 0.
+        let angles: [(f64, f64); SEGMENTS_PER_BITE + 1] = std::array::from_fn(|i| match i {
+            0 => (0.0, 1.0),
+            SEGMENTS_PER_BITE => (1.0, 0.0),
+            _ => (std::f64::consts::FRAC_PI_2 * i as f64 / SEGMENTS_PER_BITE as f64).sin_cos(),
+        });
         let mut pts = Vec::with_capacity(4 * (SEGMENTS_PER_BITE + 1));
         for c in 0..4 {
             let (k, u, v) = corner_frame(c);
@@ -83,15 +90,8 @@ impl TileGeometry {
             let b = 0.5 - self.widths[(c + 1) % 4] / 2.0;
             // The bite curve K + a cos^(2/p) u + b sin^(2/p) v runs from the end of edge c's
             // segment (theta = 0) to the start of edge c+1's segment (theta = pi/2).
-            for i in 0..=SEGMENTS_PER_BITE {
-                // The ends are set exactly: cos(pi/2) is 6e-17 in floating point, and its
-                // 2/p-th power is far from 0.
-                let (s, co) = match i {
-                    0 => (0.0, 1.0),
-                    SEGMENTS_PER_BITE => (1.0, 0.0),
-                    _ => (std::f64::consts::FRAC_PI_2 * i as f64 / SEGMENTS_PER_BITE as f64).sin_cos(),
-                };
-                pts.push(k + a * co.powf(2.0 / p) * u + b * s.powf(2.0 / p) * v);
+            for &(s, co) in &angles {
+                pts.push(k + a * co.powf(q) * u + b * s.powf(q) * v);
             }
         }
         pts
@@ -116,6 +116,12 @@ impl TileGeometry {
     /// Density = black area / tile area, exact for the flattened outline.
     pub fn density(&self) -> f64 {
         self.outline().area()
+    }
+
+    /// The area of the central hole (0 without one): a ring's density is its cross's (same widths
+    /// and exponent, the same outer boundary) minus this, to the last bit.
+    pub fn hole_area(&self) -> f64 {
+        self.hole().as_deref().map_or(0.0, polygon_area)
     }
 
     /// Largest central hole that keeps a black ring at least `min_feature` wide.
