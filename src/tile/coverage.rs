@@ -1,11 +1,12 @@
 //! The black coverage of tiles per k x k sub-cell, counted on `samples x samples` point samples
 //! (section 4.1: a tile's density is its black area): what the viewer shows per screen pixel and
-//! the searches evaluate per candidate. [`CpuCoverage`] is built on [`rasterize`]; the GPU
+//! the searches evaluate per candidate. [`CpuCoverage`] counts [`super::rasterize`]'s samples; the GPU
 //! implementation is `gpu::GpuRasterizer` (`shaders/rasterize.wgsl`).
 
 use rayon::prelude::*;
 
-use super::{Outline, Raster, rasterize};
+use super::raster::{crossings, spans};
+use super::{Outline, Raster};
 use crate::Error;
 
 /// Most samples per side (`32 MAX_WORDS` in `rasterize.wgsl`) and most sub-cells per side
@@ -44,7 +45,27 @@ pub fn cell_counts(raster: &Raster, k: usize) -> Vec<u32> {
     out
 }
 
-/// The CPU twin: [`rasterize`] then [`cell_counts`], in parallel over outlines.
+/// [`cell_counts`] of [`super::rasterize`] without the raster: each row's black spans summed into the
+/// sub-cells they cross.
+pub fn sub_cell_counts(outline: &Outline, samples: usize, k: usize) -> Vec<u32> {
+    let c = samples / k;
+    let mut out = vec![0u32; k * k];
+    for (y, xs) in crossings(outline, samples).iter().enumerate() {
+        let row = &mut out[(y / c) * k..][..k];
+        for (from, to) in spans(xs, samples) {
+            let mut x = from;
+            while x < to {
+                let end = to.min((x / c + 1) * c);
+                row[x / c] += (end - x) as u32;
+                x = end;
+            }
+        }
+    }
+    out
+}
+
+/// The CPU twin: [`sub_cell_counts`] (the counts of [`super::rasterize`]), in parallel over
+/// outlines.
 pub struct CpuCoverage;
 
 impl Coverage for CpuCoverage {
@@ -54,6 +75,41 @@ impl Coverage for CpuCoverage {
 
     fn coverage(&self, outlines: &[Outline], samples: usize, k: usize) -> Result<Vec<u32>, Error> {
         check_coverage(samples, k)?;
-        Ok(outlines.par_iter().flat_map_iter(|o| cell_counts(&rasterize(o, samples), k)).collect())
+        Ok(outlines.par_iter().flat_map_iter(|o| sub_cell_counts(o, samples, k)).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tile::{Shape, TileGeometry, rasterize};
+
+    /// Summing the spans into the sub-cells counts what the raster holds: random crosses and
+    /// rings at every sub-cell count up to the limit.
+    #[test]
+    fn the_spans_count_what_the_raster_holds() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..100 {
+            let widths = [0; 4].map(|_| 0.1 + 0.5 * next());
+            let exponent = 1.3 + 8.0 * next();
+            let shape = if case % 2 == 0 { Shape::cross(exponent) } else { Shape::ring(exponent, 0.02 + 0.1 * next()) };
+            let outline = TileGeometry::new(widths, shape).outline();
+            for k in 1..=MAX_SUBCELLS {
+                for samples in [k, 3 * k, 64 / k * k] {
+                    let raster = rasterize(&outline, samples);
+                    assert_eq!(
+                        sub_cell_counts(&outline, samples, k),
+                        cell_counts(&raster, k),
+                        "case {case}, {samples} / {k}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -16,7 +16,7 @@ mod coverage;
 mod geometry;
 mod raster;
 
-pub use coverage::{Coverage, CpuCoverage, MAX_SAMPLES, MAX_SUBCELLS, cell_counts, check_coverage};
+pub use coverage::{Coverage, CpuCoverage, MAX_SAMPLES, MAX_SUBCELLS, cell_counts, check_coverage, sub_cell_counts};
 pub use geometry::{Outline, Rule, Shape, TileGeometry};
 pub use raster::{Raster, rasterize};
 
