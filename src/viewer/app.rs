@@ -18,7 +18,7 @@ use super::plot::{Sweep, sweep_psis};
 use super::recent::Recent;
 use super::source::{Source, open, plan_target};
 use super::views::{Layout, View};
-use super::worker::{Reply, Worker};
+use super::worker::{PREVIEW_SIZE, Reply, Worker};
 use super::{plot, stats};
 use crate::gpu::{DeviceChoice, GpuContext, GpuError, Place};
 use crate::tile::CpuCoverage;
@@ -560,7 +560,9 @@ impl Viewer {
         }
         ui.separator();
         if self.preview {
-            ui.heading("Statistics (preview)").on_hover_text("of a quarter-resolution tiling; the full one follows");
+            ui.heading("Statistics (preview)").on_hover_text(format!(
+                "of a low-resolution tiling (about {PREVIEW_SIZE} cells); the full one follows"
+            ));
         } else {
             ui.heading("Statistics");
         }

@@ -4,6 +4,7 @@
 //! its pixels coverage-correct (`raster.rs`) and made on the viewer's device.
 
 use std::collections::HashMap;
+use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use egui::{Color32, Pos2, Rect, Response, TextureHandle, TextureOptions, Ui, Vec2, pos2};
@@ -12,6 +13,21 @@ use super::pipeline::Scene;
 use super::raster::{Rasters, Region, Scale, render};
 use super::views::View;
 use crate::tile::{Coverage, CpuCoverage};
+
+/// The window's own threads for its pixels. The tiling fills rayon's global pool with its
+/// searches' tasks, and a frame whose rendering queued behind them waited for them: the first
+/// preview's tiles at 1000^2 cells took 90-120 ms to supersample there, against about 15 ms here,
+/// where the system shares the cores between the two pools.
+fn window_pool() -> &'static rayon::ThreadPool {
+    static POOL: OnceLock<rayon::ThreadPool> = OnceLock::new();
+    POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(rayon::current_num_threads())
+            .thread_name(|i| format!("wangfab-viewer-render-{i}"))
+            .build()
+            .expect("the render threads start")
+    })
+}
 
 /// Largest side of a view texture, in pixels.
 pub const MAX_TEXTURE: usize = 4096;
@@ -291,13 +307,16 @@ impl Canvas {
             self.rasters = Some(Rasters::new(scale.px));
         }
         let rasters = self.rasters.as_mut().expect("made above");
-        let image = match render(scene, view, region, scale, rasters, self.coverage.as_ref()) {
+        let rendered = window_pool().install(|| render(scene, view, region, scale, rasters, self.coverage.as_ref()));
+        let image = match rendered {
             Ok(image) => image,
             Err(e) => {
                 // The device failed: say so, and supersample on the CPU from now on.
                 self.fallback = Some(format!("{} failed ({e}); rendering on the CPU", self.coverage.name()));
                 self.coverage = Box::new(CpuCoverage);
-                render(scene, view, region, scale, rasters, &CpuCoverage).expect("the CPU path does not fail")
+                window_pool()
+                    .install(|| render(scene, view, region, scale, rasters, &CpuCoverage))
+                    .expect("the CPU path does not fail")
             }
         };
         // Shown 1:1 at every zoom level; scaled (and filtered) only where the texture limit cut

@@ -16,7 +16,7 @@ use super::pipeline::Scene;
 use super::views::View;
 use crate::Error;
 use crate::export::{heat, size_colour};
-use crate::tile::{Coverage, MAX_SUBCELLS, Outline, TileGeometry, cell_counts, rasterize, rotate_square};
+use crate::tile::{Coverage, MAX_SUBCELLS, Outline, TileGeometry, rotate_square, sub_cell_counts};
 
 /// A rectangle of cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -120,7 +120,7 @@ impl Rasters {
             let all = coverage.coverage(outlines, px * f, px)?;
             return Ok(all.chunks_exact(px * px).map(<[u32]>::to_vec).collect());
         }
-        Ok(outlines.par_iter().map(|o| cell_counts(&rasterize(o, px * f), px)).collect())
+        Ok(outlines.par_iter().map(|o| sub_cell_counts(o, px * f, px)).collect())
     }
 
     /// Makes the pixels of the geometries of `region` not yet made.
@@ -143,7 +143,7 @@ impl Rasters {
                 }
             }
         }
-        let outlines: Vec<Outline> = missing.iter().map(|&g| geometries[g as usize].outline()).collect();
+        let outlines: Vec<Outline> = missing.par_iter().map(|&g| geometries[g as usize].outline()).collect();
         let counts = self.counts(&outlines, coverage)?;
         let (px, f) = (self.px, supersamples(self.px));
         let per_pixel = (f * f) as f32;

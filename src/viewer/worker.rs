@@ -16,8 +16,19 @@ use crate::gpu::GpuContext;
 use crate::tileset::TileSet;
 use crate::tiling::Stop;
 
-/// Grids with more cells than this are previewed at a quarter of their columns first.
+/// Grids with more cells than this are previewed first, at a lower resolution.
 pub const PREVIEW_CELLS: usize = 40_000;
+
+/// About the cells of a preview, at every grid size: its tiling takes about 40 ms on the 2-core
+/// reference machine, so the first look at a change costs the same however large the grid.
+pub const PREVIEW_SIZE: usize = 16_384;
+
+/// The columns of the preview of a `cols x rows` grid: the aspect kept, about [`PREVIEW_SIZE`]
+/// cells, 4 columns at least.
+pub fn preview_cols(cols: usize, rows: usize) -> usize {
+    let scale = (PREVIEW_SIZE as f64 / (cols * rows).max(1) as f64).sqrt();
+    ((cols as f64 * scale) as usize).clamp(4, cols)
+}
 
 /// The window is woken to draw the progress of a tiling only once it has run this long: under
 /// lavapipe each frame takes the CPU from the tiling for about 20 ms, and a psi change at 200^2
@@ -300,7 +311,7 @@ impl Job {
         let stop = until_superseded(&self.latest, generation);
         if matches!(input, Input::Field(_)) && cols * rows > PREVIEW_CELLS {
             self.stage(since, 50, "preview");
-            let preview = Params { cols: (cols / 4).max(4), ..params.clone() };
+            let preview = Params { cols: preview_cols(cols, rows), ..params.clone() };
             if let Ok((scene, times)) = tiler.tile_until(input, &preview, preview.cols, &stop) {
                 if self.stale(generation) {
                     return;
@@ -370,6 +381,20 @@ mod tests {
         drop(tx);
         wake_when_long(rx, &AtomicU64::new(running), &Mutex::new(Some(ctx)));
         count.load(Ordering::SeqCst)
+    }
+
+    /// A preview has about [`PREVIEW_SIZE`] cells at every grid size and aspect over
+    /// [`PREVIEW_CELLS`], never more, and fewer columns than the grid.
+    #[test]
+    fn a_preview_has_about_the_same_cells_at_every_size() {
+        assert_eq!(preview_cols(1000, 1000), 128);
+        for (cols, rows) in [(201, 200), (400, 100), (100, 401), (1000, 667), (5000, 3000), (16384, 16384)] {
+            let pc = preview_cols(cols, rows);
+            let pr = (pc as f64 * rows as f64 / cols as f64).round() as usize;
+            assert!(pc < cols, "{cols} x {rows}: {pc} columns");
+            let cells = pc * pr;
+            assert!(cells <= PREVIEW_SIZE + pr && cells >= PREVIEW_SIZE * 9 / 10, "{cols} x {rows}: {pc} x {pr}");
+        }
     }
 
     /// A tiling still running after the delay wakes the window once; one that ended, or was
