@@ -156,6 +156,23 @@ fn least_max(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
     u32::try_from(dp[end]).expect("every side tuple has a colouring")
 }
 
+/// A lower bound on [`least_max`]: the largest, over the cells, of the cell's least cost over
+/// the tuples its fixed sides allow (each cell alone, as if its internal edges were free).
+fn least_bound(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
+    (0..k * k)
+        .map(|cell| {
+            let (i, j) = (cell / k, cell % k);
+            let fixed = [(i == 0, sides[0]), (j + 1 == k, sides[1]), (i + 1 == k, sides[2]), (j == 0, sides[3])];
+            let allowed = |t: usize| {
+                let digits = [t / (n * n * n), (t / (n * n)) % n, (t / n) % n, t % n];
+                fixed.iter().zip(digits).all(|(&(on, c), d)| !on || c as usize == d)
+            };
+            (0..n.pow(4)).filter(|&t| allowed(t)).map(|t| err[cell][t]).min().unwrap_or(0)
+        })
+        .max()
+        .unwrap_or(0)
+}
+
 /// alpha sum / k^2 + beta max on the integer scale of Eq. 1 (denominator 2 k^2 (k-1)^2).
 fn avg_max(p: &Problem, sum: u64, max: u32) -> u64 {
     let (cells, inner) = ((p.k * p.k) as u64, ((p.k - 1) * (p.k - 1)) as u64);
@@ -271,11 +288,16 @@ fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     thresholds.sort_unstable();
     thresholds.dedup();
     let (free_sum, free_cells) = bounded_dp(p.k, p.n, p.sides, &err, u32::MAX).expect("every side tuple has a tiling");
+    let max_of = |cells: &[[u8; 4]]| (0..cells.len()).map(|c| err[c][p.index(cells[c])]).max().unwrap_or(0);
+    let mut best = avg_max(p, free_sum, max_of(&free_cells));
+    // No threshold can win when even the bound below the smallest feasible one cannot (the
+    // common case: the loop below would stop at its first threshold).
+    if avg_max(p, free_sum, least_bound(p.k, p.n, p.sides, &err)) >= best {
+        return vec![free_cells];
+    }
     // The smallest feasible threshold, a cell error and so one of the thresholds.
     let least = least_max(p.k, p.n, p.sides, &err);
     let lo = thresholds.partition_point(|&m| m < least);
-    let max_of = |cells: &[[u8; 4]]| (0..cells.len()).map(|c| err[c][p.index(cells[c])]).max().unwrap_or(0);
-    let mut best = avg_max(p, free_sum, max_of(&free_cells));
     let mut found = vec![(best, free_cells)];
     for &m in &thresholds[lo..] {
         if avg_max(p, free_sum, m) >= best {
@@ -355,6 +377,7 @@ mod tests {
                 .min()
                 .unwrap();
             proptest::prop_assert_eq!(least_max(k, n, sides, &err), least);
+            proptest::prop_assert!(least_bound(k, n, sides, &err) <= least);
             proptest::prop_assert_eq!(found.is_some(), m >= least);
             if let Some((sum, cells)) = found {
                 proptest::prop_assert!(super::super::is_consistent(&cells, k, sides));
