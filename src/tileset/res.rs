@@ -72,7 +72,8 @@ fn solve_decreasing(lo: f64, hi: f64, target: f64, density: impl Fn(f64) -> f64)
 }
 
 /// The geometry of a class (edge widths) whose density is closest to `target`: a cross when one
-/// reaches it, else the best ring (section 4.1's connection rules, inner parameters solved for the target).
+/// reaches it, else the best ring (of those that reach it alike, the one with the smallest hole;
+/// section 4.1's connection rules, inner parameters solved for the target).
 pub fn closest_shape(widths: [f64; 4], target: f64, min_feature: f64) -> (Shape, f64) {
     closest_shape_within(widths, target, min_feature, 0.0)
 }
@@ -96,7 +97,10 @@ pub fn closest_shape_within(widths: [f64; 4], target: f64, min_feature: f64, hol
         let outer = TileGeometry::new(widths, Shape::cross(p)).density();
         let ring = |r: f64| outer - TileGeometry::new(widths, Shape::ring(p, r)).hole_area();
         let (r, d) = solve_decreasing(r_min, r_max, target, ring);
-        if (d - target).abs() < (best.1 - target).abs() - 1e-12 {
+        // Rings that reach the target alike (within 1e-12) differ in their hole: the smallest
+        // leaves the most material around it, the sturdiest piece to cut.
+        let (gap, best_gap) = ((d - target).abs(), (best.1 - target).abs());
+        if gap < best_gap - 1e-12 || (gap <= best_gap + 1e-12 && r < best.0.hole_radius) {
             best = (Shape::ring(p, r), d);
         }
     }
@@ -151,6 +155,7 @@ pub fn build_res(params: &TileSetParams, classes: &BoundaryClasses, edge_widths:
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tile::Rule;
 
     /// The solve lands within the tolerance of every reachable target, in few evaluations, on
     /// the real cross and ring densities of every edge-width combination, and returns the end
@@ -190,7 +195,44 @@ mod tests {
             let (_, d) = solve_decreasing(0.025, r_max, target, ring);
             assert!((d - target).abs() < 1e-10, "ring, widths {w:?}: {d} for {target}");
         }
-        // Two ends and at most 14 more evaluations (bisection took 36 more).
+        // Two ends and at most 16 more evaluations (bisection took 36 more).
         assert!(most <= 16, "{most} evaluations");
+    }
+
+    /// Below the crosses' reach, the shape is the ring with the smallest hole of those that reach
+    /// the target: every other exponent's ring, its radius found by plain bisection, has a larger
+    /// hole or misses the target.
+    #[test]
+    fn of_the_rings_that_reach_a_target_the_smallest_hole_is_kept() {
+        let (min_feature, widths) = (0.05, [0.12, 0.2, 0.31]);
+        let mut rings = 0;
+        for code in 0..81 {
+            let w = [code / 27, (code / 9) % 3, (code / 3) % 3, code % 3].map(|i| widths[i]);
+            let thinnest = TileGeometry::new(w, Shape::cross(EXPONENT_MAX)).density();
+            for target in [thinnest - 0.02, thinnest - 0.06] {
+                let (shape, d) = closest_shape(w, target, min_feature);
+                if shape.rule != Rule::Ring || (d - target).abs() > 1e-10 {
+                    continue;
+                }
+                rings += 1;
+                for p in RING_EXPONENTS {
+                    let r_max = TileGeometry::max_hole_radius(w, p, min_feature);
+                    let density = |r: f64| TileGeometry::new(w, Shape::ring(p, r)).density();
+                    let (mut a, mut b) = (min_feature / 2.0, r_max);
+                    if !(a < b && density(a) >= target && density(b) <= target) {
+                        continue;
+                    }
+                    for _ in 0..60 {
+                        let m = (a + b) / 2.0;
+                        if density(m) > target { a = m } else { b = m }
+                    }
+                    assert!(
+                        a >= shape.hole_radius - 1e-9,
+                        "widths {w:?}, target {target}: exponent {p} reaches it with hole {a}, smaller than {shape:?}'s"
+                    );
+                }
+            }
+        }
+        assert!(rings >= 20, "{rings} ring targets");
     }
 }
