@@ -30,6 +30,8 @@ use crate::gpu::GpuContext;
 
 /// Opens the window and runs until it is closed.
 pub fn run(options: ViewerOptions) -> Result<(), eframe::Error> {
+    // The first tiling's tile set builds while the window opens.
+    pipeline::prebuild();
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default().with_title("wangfab").with_inner_size([1280.0, 800.0]),
         renderer: eframe::Renderer::Wgpu,

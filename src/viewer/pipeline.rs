@@ -2,7 +2,8 @@
 //! hierarchical tiling with a ranking cache, and the per-cell scene the views draw from.
 
 use std::collections::HashMap;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 use super::cache::CachingScorer;
@@ -81,6 +82,37 @@ impl Scene {
     }
 }
 
+/// The default tile set with the RCS of the default sizes and seed, built once per process by
+/// [`prebuild`]; `None` until that is called (or when the build failed: the tiling then builds
+/// the set itself and reports why).
+static PREBUILT: OnceLock<Option<((Vec<usize>, u64), TileSet)>> = OnceLock::new();
+static PREBUILDING: AtomicBool = AtomicBool::new(false);
+
+/// Starts building the tile set the first tiling with default parameters needs, on a thread of
+/// its own, so that it overlaps the window's start (about 80-150 ms of the first preview).
+pub fn prebuild() {
+    PREBUILDING.store(true, Ordering::SeqCst);
+    std::thread::spawn(|| {
+        PREBUILT.get_or_init(build_default);
+    });
+}
+
+fn build_default() -> Option<((Vec<usize>, u64), TileSet)> {
+    let params = Params::default();
+    let mut set = TileSet::build(Default::default()).ok()?;
+    set.add_rcs(&params.sizes(), Generator::Exact, params.seed);
+    Some(((params.sizes(), params.seed), set))
+}
+
+/// The prebuilt set, waiting for it when its build is under way; `None` when [`prebuild`] was
+/// not called.
+fn prebuilt() -> Option<&'static ((Vec<usize>, u64), TileSet)> {
+    if !PREBUILDING.load(Ordering::SeqCst) {
+        return None;
+    }
+    PREBUILT.get_or_init(build_default).as_ref()
+}
+
 /// Tilings with everything that survives between them: tile sets and per-device scorers whose
 /// ranking caches make a psi change cheap. Lives on one thread (scorers need not be `Send`).
 #[derive(Default)]
@@ -109,6 +141,14 @@ impl Tiler {
         let key = (sizes.to_vec(), seed);
         if let Some(s) = self.sets.get(&key) {
             return Ok(s.clone());
+        }
+        if self.base.is_none()
+            && let Some((built, set)) = prebuilt()
+            && *built == key
+        {
+            let set = Arc::new(set.clone());
+            self.sets.insert(key, set.clone());
+            return Ok(set);
         }
         let mut set = match &self.base {
             Some(b) => b.clone(),
@@ -194,5 +234,23 @@ impl Tiler {
         let scene = Scene::new(tiled.plan, Some(tiled.psi).filter(|p| p.is_finite()), tiled.levels)?;
         lap(&mut times, "scene");
         Ok((scene, times))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The set built ahead is, to the last digit, the one a tiling with default parameters would
+    /// build itself.
+    #[test]
+    fn the_prebuilt_tile_set_is_the_one_the_first_tiling_builds() {
+        prebuild();
+        let (key, set) = prebuilt().expect("the default set builds");
+        let params = Params::default();
+        assert_eq!(*key, (params.sizes(), params.seed));
+        let mut fresh = TileSet::build(Default::default()).unwrap();
+        fresh.add_rcs(&params.sizes(), Generator::Exact, params.seed);
+        assert_eq!(format!("{set:?}"), format!("{fresh:?}"));
     }
 }
