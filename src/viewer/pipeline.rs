@@ -82,10 +82,13 @@ impl Scene {
     }
 }
 
+/// What a tile set is built for: the combined sizes and the seed.
+type SetKey = (Vec<usize>, u64);
+
 /// The default tile set with the RCS of the default sizes and seed, built once per process by
 /// [`prebuild`]; `None` until that is called (or when the build failed: the tiling then builds
 /// the set itself and reports why).
-static PREBUILT: OnceLock<Option<((Vec<usize>, u64), TileSet)>> = OnceLock::new();
+static PREBUILT: OnceLock<Option<(SetKey, TileSet)>> = OnceLock::new();
 static PREBUILDING: AtomicBool = AtomicBool::new(false);
 
 /// Starts building the tile set the first tiling with default parameters needs, on a thread of
@@ -97,7 +100,7 @@ pub fn prebuild() {
     });
 }
 
-fn build_default() -> Option<((Vec<usize>, u64), TileSet)> {
+fn build_default() -> Option<(SetKey, TileSet)> {
     let params = Params::default();
     let mut set = TileSet::build(Default::default()).ok()?;
     set.add_rcs(&params.sizes(), Generator::Exact, params.seed);
@@ -106,7 +109,7 @@ fn build_default() -> Option<((Vec<usize>, u64), TileSet)> {
 
 /// The prebuilt set, waiting for it when its build is under way; `None` when [`prebuild`] was
 /// not called.
-fn prebuilt() -> Option<&'static ((Vec<usize>, u64), TileSet)> {
+fn prebuilt() -> Option<&'static (SetKey, TileSet)> {
     if !PREBUILDING.load(Ordering::SeqCst) {
         return None;
     }
@@ -119,7 +122,7 @@ fn prebuilt() -> Option<&'static ((Vec<usize>, u64), TileSet)> {
 pub struct Tiler {
     /// A tile set opened from a file, used instead of building the default one.
     pub base: Option<TileSet>,
-    sets: HashMap<(Vec<usize>, u64), Arc<TileSet>>,
+    sets: HashMap<SetKey, Arc<TileSet>>,
     scorers: Vec<(DeviceChoice, CachingScorer, String)>,
     /// The window's device, for the GPU choice.
     gpu: Option<Arc<GpuContext>>,
