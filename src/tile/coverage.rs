@@ -83,18 +83,15 @@ impl Coverage for CpuCoverage {
 mod tests {
     use super::*;
     use crate::tile::{Shape, TileGeometry, rasterize};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     /// Summing the spans into the sub-cells counts what the raster holds: random crosses and
     /// rings at every sub-cell count up to the limit.
     #[test]
     fn the_spans_count_what_the_raster_holds() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = ChaCha8Rng::seed_from_u64(15);
+        let mut next = || rng.random_range(0.0..1.0f64);
         for case in 0..100 {
             let widths = [0; 4].map(|_| 0.1 + 0.5 * next());
             let exponent = 1.3 + 8.0 * next();

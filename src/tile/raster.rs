@@ -73,6 +73,8 @@ pub(super) fn spans(xs: &[f64], size: usize) -> impl Iterator<Item = (usize, usi
 mod tests {
     use super::*;
     use crate::tile::{Shape, TileGeometry};
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     /// The scanline fill as first written: every segment against every row.
     fn rasterize_every_row(outline: &Outline, size: usize) -> Raster {
@@ -104,13 +106,8 @@ mod tests {
     /// included (sizes that divide the outline's coordinates).
     #[test]
     fn the_row_ranges_fill_what_every_row_fills() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = ChaCha8Rng::seed_from_u64(16);
+        let mut next = || rng.random_range(0.0..1.0f64);
         for case in 0..200 {
             let widths = [0; 4].map(|_| 0.1 + 0.5 * next());
             let exponent = 1.3 + 8.0 * next();
