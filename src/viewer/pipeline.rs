@@ -102,9 +102,18 @@ pub fn prebuild() {
 
 fn build_default() -> Option<(SetKey, TileSet)> {
     let params = Params::default();
-    let mut set = TileSet::build(Default::default()).ok()?;
-    set.add_rcs(&params.sizes(), Generator::Exact, params.seed);
+    let set = build_set(None, &params.sizes(), params.seed).ok()?;
     Some(((params.sizes(), params.seed), set))
+}
+
+/// `base` (else the default tile set) with the RCS of `sizes` for `seed`.
+fn build_set(base: Option<&TileSet>, sizes: &[usize], seed: u64) -> Result<TileSet, Error> {
+    let mut set = match base {
+        Some(b) => b.clone(),
+        None => TileSet::build(Default::default())?,
+    };
+    set.add_rcs(sizes, Generator::Exact, seed);
+    Ok(set)
 }
 
 /// The prebuilt set, waiting for it when its build is under way; `None` when [`prebuild`] was
@@ -145,19 +154,10 @@ impl Tiler {
         if let Some(s) = self.sets.get(&key) {
             return Ok(s.clone());
         }
-        if self.base.is_none()
-            && let Some((built, set)) = prebuilt()
-            && *built == key
-        {
-            let set = Arc::new(set.clone());
-            self.sets.insert(key, set.clone());
-            return Ok(set);
-        }
-        let mut set = match &self.base {
-            Some(b) => b.clone(),
-            None => TileSet::build(Default::default())?,
+        let set = match self.base.is_none().then(prebuilt).flatten() {
+            Some((built, set)) if *built == key => set.clone(),
+            _ => build_set(self.base.as_ref(), sizes, seed)?,
         };
-        set.add_rcs(sizes, Generator::Exact, seed);
         let set = Arc::new(set);
         self.sets.insert(key, set.clone());
         Ok(set)
