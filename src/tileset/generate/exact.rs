@@ -9,7 +9,7 @@
 //! path: the least, over the colourings, of their largest cell error.
 //! Tiles with at most 12 internal edges (k <= 3) are solved by enumeration, exact for all of Eq. 1.
 
-use super::Problem;
+use super::{Problem, boundary};
 
 /// A path cost no colouring reaches: the cells past the threshold cost this, and every sum with
 /// it stays above it (sums of real costs stay far below: at most 64 cells of at most `u32::MAX` each).
@@ -161,11 +161,10 @@ fn least_max(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
 fn least_bound(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
     (0..k * k)
         .map(|cell| {
-            let (i, j) = (cell / k, cell % k);
-            let fixed = [(i == 0, sides[0]), (j + 1 == k, sides[1]), (i + 1 == k, sides[2]), (j == 0, sides[3])];
+            let fixed = boundary(k, sides, cell / k, cell % k);
             let allowed = |t: usize| {
                 let digits = [t / (n * n * n), (t / (n * n)) % n, (t / n) % n, t % n];
-                fixed.iter().zip(digits).all(|(&(on, c), d)| !on || c as usize == d)
+                fixed.iter().zip(digits).all(|(f, d)| f.is_none_or(|c| c as usize == d))
             };
             (0..n.pow(4)).filter(|&t| allowed(t)).map(|t| err[cell][t]).min().unwrap_or(0)
         })

@@ -130,14 +130,18 @@ impl Problem {
     /// Colour of the side a boundary edge of cell (i, j) lies on, per direction (north, east,
     /// south, west), or `None` for internal edges.
     pub fn boundary(&self, i: usize, j: usize) -> [Option<u8>; 4] {
-        let k = self.k;
-        [
-            (i == 0).then_some(self.sides[0]),
-            (j + 1 == k).then_some(self.sides[1]),
-            (i + 1 == k).then_some(self.sides[2]),
-            (j == 0).then_some(self.sides[3]),
-        ]
+        boundary(self.k, self.sides, i, j)
     }
+}
+
+/// [`Problem::boundary`] of a k x k tile with sides `sides`.
+pub(crate) fn boundary(k: usize, sides: [u8; 4], i: usize, j: usize) -> [Option<u8>; 4] {
+    [
+        (i == 0).then_some(sides[0]),
+        (j + 1 == k).then_some(sides[1]),
+        (i + 1 == k).then_some(sides[2]),
+        (j == 0).then_some(sides[3]),
+    ]
 }
 
 /// Generates a k x k tile for `req` with `generator`; `seed` drives the paper's restarts.
