@@ -82,8 +82,9 @@ impl Coverage for CpuCoverage {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tile::{Shape, TileGeometry, rasterize};
-    use rand::{RngExt, SeedableRng};
+    use crate::tile::raster::tests::random_outline;
+    use crate::tile::rasterize;
+    use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
     /// Summing the spans into the sub-cells counts what the raster holds: random crosses and
@@ -91,12 +92,8 @@ mod tests {
     #[test]
     fn the_spans_count_what_the_raster_holds() {
         let mut rng = ChaCha8Rng::seed_from_u64(15);
-        let mut next = || rng.random_range(0.0..1.0f64);
         for case in 0..100 {
-            let widths = [0; 4].map(|_| 0.1 + 0.5 * next());
-            let exponent = 1.3 + 8.0 * next();
-            let shape = if case % 2 == 0 { Shape::cross(exponent) } else { Shape::ring(exponent, 0.02 + 0.1 * next()) };
-            let outline = TileGeometry::new(widths, shape).outline();
+            let outline = random_outline(&mut rng, case % 2 == 1);
             for k in 1..=MAX_SUBCELLS {
                 for samples in [k, 3 * k, 64 / k * k] {
                     let raster = rasterize(&outline, samples);

@@ -70,7 +70,7 @@ pub(super) fn spans(xs: &[f64], size: usize) -> impl Iterator<Item = (usize, usi
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::tile::{Shape, TileGeometry};
     use rand::{RngExt, SeedableRng};
@@ -101,23 +101,28 @@ mod tests {
         Raster { size, black }
     }
 
+    /// A random cross, or ring (its hole within the largest a 0.02 feature allows), of random
+    /// edge widths and exponent.
+    pub(in crate::tile) fn random_outline(rng: &mut ChaCha8Rng, ring: bool) -> Outline {
+        let widths = [0; 4].map(|_| rng.random_range(0.1..0.6));
+        let exponent = rng.random_range(1.3..9.3);
+        let shape = if ring {
+            let r_max = TileGeometry::max_hole_radius(widths, exponent, 0.02);
+            Shape::ring(exponent, 0.01 + (r_max - 0.01).max(0.0) * rng.random_range(0.0..1.0))
+        } else {
+            Shape::cross(exponent)
+        };
+        TileGeometry::new(widths, shape).outline()
+    }
+
     /// Taking each segment only to the rows near its y range fills exactly the pixels the fill
     /// over every row does: random crosses and rings at many sizes, vertices on sample lines
     /// included (sizes that divide the outline's coordinates).
     #[test]
     fn the_row_ranges_fill_what_every_row_fills() {
         let mut rng = ChaCha8Rng::seed_from_u64(16);
-        let mut next = || rng.random_range(0.0..1.0f64);
         for case in 0..200 {
-            let widths = [0; 4].map(|_| 0.1 + 0.5 * next());
-            let exponent = 1.3 + 8.0 * next();
-            let shape = if case % 2 == 0 {
-                Shape::cross(exponent)
-            } else {
-                let r_max = TileGeometry::max_hole_radius(widths, exponent, 0.02);
-                Shape::ring(exponent, 0.01 + (r_max - 0.01).max(0.0) * next())
-            };
-            let outline = TileGeometry::new(widths, shape).outline();
+            let outline = random_outline(&mut rng, case % 2 == 1);
             for size in [1, 2, 7, 8, 20, 60, 64, 100] {
                 assert_eq!(rasterize(&outline, size), rasterize_every_row(&outline, size), "case {case}, size {size}");
             }
