@@ -7,6 +7,10 @@
 //! dynamic programming minimises the whole strip exactly in O(cols n^3). Strips two rows apart
 //! share no cost term, so the even rows run in parallel, then the odd ones; columns likewise. Each
 //! move is exact, so the error never increases; sweeps repeat until they stop paying.
+//!
+//! A strip's table reads each active cell's costs once per move; a cell that is inactive, like the
+//! neighbour its leaf touches, costs nothing wherever its fixed edges allow and is written without
+//! a cost lookup (most cells, once the larger tiles are placed).
 
 use rayon::prelude::*;
 
@@ -78,19 +82,38 @@ impl StripTables {
         StripTables { cost: Vec::with_capacity(cells * n * n), leaf: Vec::with_capacity(cells * n * n) }
     }
 
-    /// Appends one cell: `own(a, b, s)` is the cell's error, `beyond[s]` the neighbour's.
-    fn push(&mut self, n: usize, beyond: &[f32; 8], own: impl Fn(u8, u8, u8) -> f32) {
-        for a in 0..n as u8 {
-            for b in 0..n as u8 {
-                let (mut best, mut arg) = (f32::INFINITY, 0);
-                for s in 0..n as u8 {
-                    let e = own(a, b, s) + beyond[s as usize];
-                    if e < best {
-                        (best, arg) = (e, s);
-                    }
+    /// Appends one cell: `own[(a * n + b) * n + s]` is the cell's error, `beyond[s]` the
+    /// neighbour's.
+    fn push(&mut self, n: usize, beyond: &[f32; 8], own: &[f32]) {
+        for ab in own.chunks_exact(n).take(n * n) {
+            let (mut best, mut arg) = (f32::INFINITY, 0);
+            for (s, (&e, &b)) in ab.iter().zip(beyond).enumerate() {
+                let e = e + b;
+                if e < best {
+                    (best, arg) = (e, s as u8);
                 }
-                self.cost.push(best);
-                self.leaf.push(arg);
+            }
+            self.cost.push(best);
+            self.leaf.push(arg);
+        }
+    }
+
+    /// What [`Self::push`] appends for an inactive cell whose leaf neighbour is inactive too (or
+    /// absent), without a cost lookup: each colouring of its edges `dirs` (as in
+    /// [`CellAt::costs3`], the fourth at `value`) that its fixed edges allow costs nothing with the
+    /// leaf at its lowest allowed colour, every other is infinite. (The grid keeps the
+    /// constraints, so the neighbour allows just the leaf colours the shared edge does.)
+    fn push_idle<C: CellCost>(&mut self, n: usize, cell: &CellAt<C>, dirs: [usize; 4], value: u8) {
+        let fixed = dirs.map(|d| (cell.fixed[d] != FREE).then_some(cell.fixed[d] as usize));
+        let allows = |i: usize, x: usize| fixed[i].is_none_or(|f| f == x);
+        let leaf = fixed[2].unwrap_or(0) as u8;
+        let open = allows(3, value as usize);
+        for a in 0..n {
+            let open = open && allows(0, a);
+            for b in 0..n {
+                let (cost, leaf) = if open && allows(1, b) { (0.0, leaf) } else { (f32::INFINITY, 0) };
+                self.cost.push(cost);
+                self.leaf.push(leaf);
             }
         }
     }
@@ -100,6 +123,14 @@ impl StripTables {
 /// the tile set's boundary classes); the tilers' objective is its sum over active cells.
 pub trait CellCost: Sync {
     fn cost(&self, c: usize, r: usize, tuple: usize) -> f32;
+
+    /// [`Self::cost`] of every tuple of cell (c, r) into `out` (colours^4 long), for the strip
+    /// moves, which read many of a cell's tuples.
+    fn costs(&self, c: usize, r: usize, out: &mut [f32]) {
+        for (tuple, o) in out.iter_mut().enumerate() {
+            *o = self.cost(c, r, tuple);
+        }
+    }
 }
 
 /// Marks an edge of [`Constraints::fixed`] that the optimiser may choose.
@@ -151,6 +182,35 @@ impl<C: CellCost> CellAt<'_, C> {
         let n = self.n;
         self.cost.cost(self.c, self.r, ((no as usize * n + e as usize) * n + so as usize) * n + w as usize)
     }
+
+    /// [`Self::get`] for every colouring of three edges, the fourth at `value`: edges `dirs`
+    /// (0 north, 1 east, 2 south, 3 west; the fourth last) at x, y, z go to
+    /// `out[(x * n + y) * n + z]`. The cell's costs are read once, through `scratch` (colours^4).
+    fn costs3(&self, dirs: [usize; 4], value: u8, scratch: &mut [f32], out: &mut [f32]) {
+        let n = self.n;
+        let out = &mut out[..n * n * n];
+        out.fill(f32::INFINITY);
+        let fixed = self.fixed.map(|f| (f != FREE).then_some(f as usize));
+        if fixed[dirs[3]].is_some_and(|f| f != value as usize) {
+            return;
+        }
+        // The colours an edge may take: all, or its fixed one.
+        let colours = |d: usize| fixed[d].map_or(0..n, |f| f..f + 1);
+        // A direction's weight in the tuple index (north * n^3 + east * n^2 + south * n + west).
+        let weight = [n * n * n, n * n, n, 1];
+        let base = value as usize * weight[dirs[3]];
+        let [wx, wy, wz] = [0, 1, 2].map(|i| weight[dirs[i]]);
+        if self.active {
+            self.cost.costs(self.c, self.r, scratch);
+        }
+        for x in colours(dirs[0]) {
+            for y in colours(dirs[1]) {
+                for z in colours(dirs[2]) {
+                    out[(x * n + y) * n + z] = if self.active { scratch[base + x * wx + y * wy + z * wz] } else { 0.0 };
+                }
+            }
+        }
+    }
 }
 
 impl<C: CellCost> Costs<'_, C> {
@@ -190,17 +250,24 @@ type StripEdges = (Vec<u8>, Vec<u8>);
 fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u8>) -> StripEdges {
     let (cols, rows, n) = (g.cols, g.rows, k.n);
     let mut t = StripTables::new(cols, n);
+    let (mut scratch, mut own) = (vec![0f32; n.pow(4)], vec![0f32; n.pow(3)]);
+    // West a, east b, south s; the north edge is the row above's.
+    let dirs = [3, 1, 2, 0];
     for c in 0..cols {
+        let (cell, no) = (k.at(c, r), g.h[r * cols + c]);
+        let below_cell = (r + 1 < rows).then(|| k.at(c, r + 1));
+        if !cell.active && below_cell.as_ref().is_none_or(|b| !b.active) {
+            t.push_idle(n, &cell, dirs, no);
+            continue;
+        }
         let mut below = [0f32; 8];
-        if r + 1 < rows {
+        if let Some(b) = below_cell {
             let vb = (r + 1) * (cols + 1) + c;
             let (e, so, w) = (g.v[vb + 1], g.h[(r + 2) * cols + c], g.v[vb]);
-            let cell = k.at(c, r + 1);
-            (0..n).for_each(|s| below[s] = cell.get(s as u8, e, so, w));
+            (0..n).for_each(|s| below[s] = b.get(s as u8, e, so, w));
         }
-        let no = g.h[r * cols + c];
-        let cell = k.at(c, r);
-        t.push(n, &below, |a, b, s| cell.get(no, b, s, a));
+        cell.costs3(dirs, no, &mut scratch, &mut own);
+        t.push(n, &below, &own);
     }
     let mut v = vec![0u8; cols + 1];
     solve_chains(cols, 1, n, &t.cost, back, &mut v);
@@ -214,19 +281,26 @@ fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u
 fn column_strips<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, c0: usize, lanes: usize, back: &mut Vec<u8>) -> StripEdges {
     let (cols, rows, n) = (g.cols, g.rows, k.n);
     let mut t = StripTables::new(rows * lanes, n);
+    let (mut scratch, mut own) = (vec![0f32; n.pow(4)], vec![0f32; n.pow(3)]);
+    // North a, south b, east e; the west edge is the column to the left's.
+    let dirs = [0, 2, 1, 3];
     for r in 0..rows {
         for lane in 0..lanes {
             let c = c0 + 2 * lane;
             let vr = r * (cols + 1) + c;
-            let mut right = [0f32; 8];
-            if c + 1 < cols {
-                let (no, e, so) = (g.h[r * cols + c + 1], g.v[vr + 2], g.h[(r + 1) * cols + c + 1]);
-                let cell = k.at(c + 1, r);
-                (0..n).for_each(|s| right[s] = cell.get(no, e, so, s as u8));
+            let (cell, w) = (k.at(c, r), g.v[vr]);
+            let right_cell = (c + 1 < cols).then(|| k.at(c + 1, r));
+            if !cell.active && right_cell.as_ref().is_none_or(|x| !x.active) {
+                t.push_idle(n, &cell, dirs, w);
+                continue;
             }
-            let w = g.v[vr];
-            let cell = k.at(c, r);
-            t.push(n, &right, |a, b, e| cell.get(a, e, b, w));
+            let mut right = [0f32; 8];
+            if let Some(x) = right_cell {
+                let (no, e, so) = (g.h[r * cols + c + 1], g.v[vr + 2], g.h[(r + 1) * cols + c + 1]);
+                (0..n).for_each(|s| right[s] = x.get(no, e, so, s as u8));
+            }
+            cell.costs3(dirs, w, &mut scratch, &mut own);
+            t.push(n, &right, &own);
         }
     }
     let mut h = vec![0u8; (rows + 1) * lanes];
@@ -315,4 +389,105 @@ pub fn optimize_edges<C: CellCost>(
         }
     }
     g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const N: usize = 3;
+
+    /// Costs from a table, `table[(r * cols + c) * 81 + tuple]`.
+    struct Table {
+        cols: usize,
+        table: Vec<f32>,
+    }
+
+    impl CellCost for Table {
+        fn cost(&self, c: usize, r: usize, tuple: usize) -> f32 {
+            self.table[(r * self.cols + c) * N.pow(4) + tuple]
+        }
+    }
+
+    /// A cell's error written out from the definitions, not through the optimiser's lookups:
+    /// infinite where an edge differs from a fixed one, nothing for an inactive cell.
+    fn error(t: &Table, k: &Constraints, g: &EdgeGrid, c: usize, r: usize) -> f32 {
+        let (edges, fixed) = (g.tuple(c, r), k.fixed.tuple(c, r));
+        if edges.iter().zip(fixed).any(|(&e, f)| f != FREE && f != e) {
+            return f32::INFINITY;
+        }
+        if !k.active[r * g.cols + c] {
+            return 0.0;
+        }
+        t.cost(c, r, edges.iter().fold(0, |a, &e| a * N + e as usize))
+    }
+
+    /// The least error of the cells `cells` over every colouring of the edges `slots` (true: an
+    /// index into `h`, false: into `v`), the other edges as in `g`.
+    fn brute_force(t: &Table, k: &Constraints, g: &EdgeGrid, slots: &[(bool, usize)], cells: &[(usize, usize)]) -> f32 {
+        let mut g = g.clone();
+        (0..N.pow(slots.len() as u32))
+            .map(|code| {
+                for (d, &(horizontal, i)) in slots.iter().enumerate() {
+                    let colour = ((code / N.pow(d as u32)) % N) as u8;
+                    if horizontal { g.h[i] = colour } else { g.v[i] = colour }
+                }
+                cells.iter().map(|&(c, r)| error(t, k, &g, c, r)).sum::<f32>()
+            })
+            .fold(f32::INFINITY, f32::min)
+    }
+
+    proptest::proptest! {
+        /// Each strip move, inactive cells and fixed edges included, finds the least error of
+        /// the cells it touches over its edges, the others held (brute force over every
+        /// colouring of a strip's edges, 3 colours, up to 3 x 3 cells, small integer costs so that
+        /// ties are common).
+        #[test]
+        fn every_strip_move_is_exact(
+            cols in 1usize..4,
+            rows in 1usize..4,
+            seed in proptest::collection::vec(0u8..255, 9 * 81 + 9 + 2 * 24),
+        ) {
+            let cells = cols * rows;
+            let table = Table { cols, table: seed[..cells * 81].iter().map(|&x| (x % 5) as f32).collect() };
+            let active: Vec<bool> = seed[9 * 81..][..cells].iter().map(|&x| x % 3 != 0).collect();
+            // A start grid, and about half of its edges fixed to its colours.
+            let mut start = EdgeGrid::new(cols, rows);
+            let mut fixed = EdgeGrid::new(cols, rows);
+            let bits = &seed[9 * 81 + 9..];
+            for (i, (s, f)) in start.h.iter_mut().chain(start.v.iter_mut()).zip(fixed.h.iter_mut().chain(fixed.v.iter_mut())).enumerate() {
+                *s = bits[i] % N as u8;
+                *f = if bits[i] / 128 == 0 { *s } else { FREE };
+            }
+            let k = Constraints { active, fixed };
+            let costs = Costs { cost: &table, n: N, constraints: Some(&k), active_rows: vec![true; rows], active_cols: vec![true; cols] };
+            let mut back = Vec::new();
+            for r in 0..rows {
+                let (v, south) = row_strip(&costs, &start, r, &mut back);
+                let mut g = start.clone();
+                g.v[r * (cols + 1)..][..cols + 1].copy_from_slice(&v);
+                g.h[(r + 1) * cols..][..cols].copy_from_slice(&south);
+                let touched: Vec<(usize, usize)> = (r..(r + 2).min(rows)).flat_map(|r| (0..cols).map(move |c| (c, r))).collect();
+                let slots: Vec<(bool, usize)> =
+                    (0..=cols).map(|c| (false, r * (cols + 1) + c)).chain((0..cols).map(|c| (true, (r + 1) * cols + c))).collect();
+                let found: f32 = touched.iter().map(|&(c, r)| error(&table, &k, &g, c, r)).sum();
+                proptest::prop_assert_eq!(found, brute_force(&table, &k, &start, &slots, &touched), "row {}", r);
+            }
+            for c0 in 0..2.min(cols) {
+                let lanes = (cols - c0).div_ceil(2);
+                let (h, east) = column_strips(&costs, &start, c0, lanes, &mut back);
+                for lane in 0..lanes {
+                    let c = c0 + 2 * lane;
+                    let mut g = start.clone();
+                    (0..=rows).for_each(|r| g.h[r * cols + c] = h[r * lanes + lane]);
+                    (0..rows).for_each(|r| g.v[r * (cols + 1) + c + 1] = east[r * lanes + lane]);
+                    let touched: Vec<(usize, usize)> = (c..(c + 2).min(cols)).flat_map(|c| (0..rows).map(move |r| (c, r))).collect();
+                    let slots: Vec<(bool, usize)> =
+                        (0..=rows).map(|r| (true, r * cols + c)).chain((0..rows).map(|r| (false, r * (cols + 1) + c + 1))).collect();
+                    let found: f32 = touched.iter().map(|&(c, r)| error(&table, &k, &g, c, r)).sum();
+                    proptest::prop_assert_eq!(found, brute_force(&table, &k, &start, &slots, &touched), "column {}", c);
+                }
+            }
+        }
+    }
 }

@@ -30,4 +30,12 @@ impl CellCost for DensityCost<'_> {
             v => self.dens[tuple * v..][..v].iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs())),
         }
     }
+
+    fn costs(&self, c: usize, r: usize, out: &mut [f32]) {
+        let t = self.map.density[r * self.map.cols + c];
+        let v = self.variants;
+        for (o, d) in out.iter_mut().zip(self.dens.chunks_exact(v)) {
+            *o = d.iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs()));
+        }
+    }
 }
