@@ -11,9 +11,14 @@
 
 use super::{Problem, boundary};
 
-/// A path cost no colouring reaches: the cells past the threshold cost this, and every sum with
-/// it stays above it (sums of real costs stay far below: at most 64 cells of at most `u32::MAX` each).
-const UNREACHED: u64 = u64::MAX >> 2;
+/// A path cost no colouring reaches: the cells past the threshold cost this, and every path with
+/// such a cell stays at or above it (real costs stay far below: at most 64 cells of at most
+/// `u32::MAX` each, under 2^38).
+const UNREACHED: u64 = 1 << 48;
+
+/// The bits of a search key below the path cost: the predecessor's place in its group (`w n + h`,
+/// under n^2 <= 64), so that the least key is the least cost from the lowest predecessor.
+const TIE_BITS: u32 = 8;
 
 /// The frontier states' digit weights (`n^d`, d in 0..=k: digit d < k is the edge below column
 /// d of the cells done, digit k the west edge of the next cell) and the path's start (every
@@ -26,33 +31,49 @@ fn frontier(k: usize, n: usize, sides: [u8; 4]) -> (Vec<usize>, usize, usize) {
     (pow, start, end)
 }
 
-/// Least-sum colouring of a k x k tile with `n` colours and sides `sides` (north, east, south,
-/// west) with every cell cost `err[cell][tuple index]` at most `m`, or `None` when no colouring
-/// fits. Exact: a shortest path over the frontier states (see the module docs).
+/// Each cell's step onto each state, at `cell * states + s`: its predecessor's place in the
+/// state's group (`w n + h`, see [`search`]) and its choice (`east n + south`).
+struct Back {
+    place: Vec<u8>,
+    choice: Vec<u8>,
+}
+
+/// The path search over the frontier states (see the module docs) from the start to the end of
+/// a tile with `sides`: each cell's step costs `err[cell][tuple index]`, cells over `m` are
+/// unreachable, and `join(path, cell)` is the path's cost after the cell (their sum for a shortest
+/// path, their larger for a bottleneck path). Returns the end's cost (at least [`UNREACHED`] when
+/// no colouring fits) and, with `back`, records each state's best predecessor.
 ///
 /// A cell's step reads two digits of the state (the edge above it and the edge to its west) and
 /// writes two (its south and east edges); the others pass through. So the states are visited in
 /// groups that share the untouched digits: each group's `n^2` states step onto the same `n^2`
-/// (or fewer) successors, through one table of step costs per cell, the group's best kept in two
-/// small buffers. Within a group the states come in increasing index, so ties resolve to the
-/// lowest predecessor, as in a plain scan of the states.
-pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
+/// (or fewer) successors, through one table of step costs per cell. A successor keeps the least
+/// key, cost and then the predecessor's place in the group ([`TIE_BITS`]): ties resolve to the
+/// lowest predecessor, as in a plain scan of the states, and the minimum needs no branch.
+fn search(
+    k: usize,
+    n: usize,
+    sides: [u8; 4],
+    err: &[Vec<u32>],
+    m: u32,
+    join: impl Fn(u64, u64) -> u64,
+    mut back: Option<&mut Back>,
+) -> u64 {
     let states = n.pow(k as u32 + 1);
     let (pow, start, end) = frontier(k, n, sides);
     let [_, east, south, west] = sides.map(|c| c as usize);
     let mut dp = vec![UNREACHED; states];
     let mut next = vec![UNREACHED; states];
     dp[start] = 0;
-    let mut back_state = vec![u32::MAX; k * k * states];
-    let mut back_choice = vec![0u8; k * k * states];
     // The step's choices (east, south) and, per choice, its successor's offset within the group.
     let mut choices: Vec<(usize, usize)> = Vec::with_capacity(n * n);
     let mut offsets: Vec<usize> = Vec::with_capacity(n * n);
     // Step costs, `step[(w * n + h) * choices + t]`: cell cost of north h, west w and choice t.
     let mut step: Vec<u64> = Vec::with_capacity(n.pow(4));
-    // One group's least cost and predecessor per choice.
-    let (mut best, mut from): (Vec<u64>, Vec<u32>) = (Vec::new(), Vec::new());
-    for cell in 0..k * k {
+    // One group's least key per choice.
+    let mut best: Vec<u64> = Vec::new();
+    let tie_mask = (1u64 << TIE_BITS) - 1;
+    for (cell, cost_of) in err.iter().enumerate().take(k * k) {
         let (i, j) = (cell / k, cell % k);
         let last_col = j + 1 == k;
         choices.clear();
@@ -63,7 +84,6 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
         }
         offsets.clear();
         offsets.extend(choices.iter().map(|&(e, so)| so * pow[j] + if last_col { west } else { e } * pow[k]));
-        let cost_of = &err[cell];
         step.clear();
         for w in 0..n {
             for h in 0..n {
@@ -74,51 +94,65 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
             }
         }
         let t_len = choices.len();
-        best.resize(t_len, UNREACHED);
-        from.resize(t_len, u32::MAX);
+        best.resize(t_len, u64::MAX);
         next.fill(UNREACHED);
         // Groups: every state with digits j and k zero; its members add h pow[j] + w pow[k].
         let (below, above) = (pow[j], pow[j + 1]);
         let bases = (0..pow[k] / above).flat_map(|hi| (0..below).map(move |lo| hi * above + lo));
         for base in bases {
-            best.fill(UNREACHED);
+            best.fill(u64::MAX);
             for w in 0..n {
                 for h in 0..n {
-                    let s = base + h * pow[j] + w * pow[k];
-                    let cost = dp[s];
+                    let cost = dp[base + h * pow[j] + w * pow[k]];
                     if cost >= UNREACHED {
                         continue;
                     }
+                    let place = (w * n + h) as u64;
                     let row = &step[(w * n + h) * t_len..][..t_len];
-                    for ((b, f), &r) in best.iter_mut().zip(from.iter_mut()).zip(row) {
-                        if cost + r < *b {
-                            (*b, *f) = (cost + r, s as u32);
-                        }
+                    for (b, &r) in best.iter_mut().zip(row) {
+                        *b = (*b).min((join(cost, r) << TIE_BITS) | place);
                     }
                 }
             }
             for t in 0..t_len {
-                if best[t] < UNREACHED {
-                    let ns = base + offsets[t];
-                    next[ns] = best[t];
-                    back_state[cell * states + ns] = from[t];
-                    back_choice[cell * states + ns] = (choices[t].0 * n + choices[t].1) as u8;
+                let cost = best[t] >> TIE_BITS;
+                if cost >= UNREACHED {
+                    continue;
+                }
+                let ns = base + offsets[t];
+                next[ns] = cost;
+                if let Some(back) = back.as_deref_mut() {
+                    back.place[cell * states + ns] = (best[t] & tie_mask) as u8;
+                    back.choice[cell * states + ns] = (choices[t].0 * n + choices[t].1) as u8;
                 }
             }
         }
         std::mem::swap(&mut dp, &mut next);
     }
-    let total = dp[end];
+    dp[end]
+}
+
+/// Least-sum colouring of a k x k tile with `n` colours and sides `sides` (north, east, south,
+/// west) with every cell cost `err[cell][tuple index]` at most `m`, or `None` when no colouring
+/// fits. Exact: a shortest path over the frontier states ([`search`]).
+pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
+    let states = n.pow(k as u32 + 1);
+    let mut back = Back { place: vec![0u8; k * k * states], choice: vec![0u8; k * k * states] };
+    let total = search(k, n, sides, err, m, |path, cell| path + cell, Some(&mut back));
     if total >= UNREACHED {
         return None;
     }
+    let (pow, _, end) = frontier(k, n, sides);
     let mut cells = vec![[0u8; 4]; k * k];
     let mut s = end;
     for cell in (0..k * k).rev() {
         let j = cell % k;
-        let prev = back_state[cell * states + s] as usize;
-        let choice = back_choice[cell * states + s] as usize;
-        let digit = |d: usize| ((prev / pow[d]) % n) as u8;
+        let (place, choice) = (back.place[cell * states + s] as usize, back.choice[cell * states + s] as usize);
+        // The predecessor: this state's group (digits j and k zero) at the place stepped from.
+        let digit_of = |s: usize, d: usize| (s / pow[d]) % n;
+        let base = s - digit_of(s, j) * pow[j] - digit_of(s, k) * pow[k];
+        let prev = base + (place % n) * pow[j] + (place / n) * pow[k];
+        let digit = |d: usize| digit_of(prev, d) as u8;
         cells[cell] = [digit(j), (choice / n) as u8, (choice % n) as u8, digit(k)];
         s = prev;
     }
@@ -127,33 +161,11 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
 
 /// The least threshold under which [`bounded_dp`] finds a colouring: the least, over every
 /// colouring of a k x k tile with `n` colours and sides `sides`, of its largest cell cost
-/// `err[cell][tuple index]`. A bottleneck path over the frontier states of [`bounded_dp`] (a
-/// step keeps the larger of the path's cost and the cell's, instead of adding them).
+/// `err[cell][tuple index]`. A bottleneck path over the same frontier states ([`search`], a step
+/// keeping the larger of the path's cost and the cell's instead of adding them).
 fn least_max(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
-    let states = n.pow(k as u32 + 1);
-    let (pow, start, end) = frontier(k, n, sides);
-    let [_, east, south, west] = sides.map(|c| c as usize);
-    let (mut dp, mut next) = (vec![UNREACHED; states], vec![UNREACHED; states]);
-    dp[start] = 0;
-    for (cell, cost_of) in err.iter().enumerate().take(k * k) {
-        let (i, j) = (cell / k, cell % k);
-        let last_col = j + 1 == k;
-        next.fill(UNREACHED);
-        for (s, &reached) in dp.iter().enumerate().filter(|&(_, &d)| d < UNREACHED) {
-            // The edge above the cell (digit j) and the one to its west (digit k, the highest).
-            let (h, w) = ((s / pow[j]) % n, s / pow[k]);
-            let rest = s - h * pow[j] - w * pow[k];
-            for e in if last_col { east..east + 1 } else { 0..n } {
-                for so in if i + 1 == k { south..south + 1 } else { 0..n } {
-                    let c = reached.max(cost_of[((h * n + e) * n + so) * n + w] as u64);
-                    let ns = rest + so * pow[j] + if last_col { west } else { e } * pow[k];
-                    next[ns] = next[ns].min(c);
-                }
-            }
-        }
-        std::mem::swap(&mut dp, &mut next);
-    }
-    u32::try_from(dp[end]).expect("every side tuple has a colouring")
+    let cost = search(k, n, sides, err, u32::MAX, u64::max, None);
+    u32::try_from(cost).expect("every side tuple has a colouring")
 }
 
 /// A lower bound on [`least_max`]: the largest, over the cells, of the cell's least cost over
@@ -283,9 +295,6 @@ pub fn generate(p: &Problem) -> Vec<[u8; 4]> {
 fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     let tuples = p.n.pow(4);
     let err: Vec<Vec<u32>> = (0..p.k * p.k).map(|c| (0..tuples).map(|t| p.cell_error(c, t)).collect()).collect();
-    let mut thresholds: Vec<u32> = err.iter().flatten().copied().collect();
-    thresholds.sort_unstable();
-    thresholds.dedup();
     let (free_sum, free_cells) = bounded_dp(p.k, p.n, p.sides, &err, u32::MAX).expect("every side tuple has a tiling");
     let max_of = |cells: &[[u8; 4]]| (0..cells.len()).map(|c| err[c][p.index(cells[c])]).max().unwrap_or(0);
     let mut best = avg_max(p, free_sum, max_of(&free_cells));
@@ -294,11 +303,13 @@ fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     if avg_max(p, free_sum, least_bound(p.k, p.n, p.sides, &err)) >= best {
         return vec![free_cells];
     }
-    // The smallest feasible threshold, a cell error and so one of the thresholds.
+    // The smallest feasible threshold, a cell error: the thresholds are the cell errors from it up.
     let least = least_max(p.k, p.n, p.sides, &err);
-    let lo = thresholds.partition_point(|&m| m < least);
+    let mut thresholds: Vec<u32> = err.iter().flatten().copied().filter(|&m| m >= least).collect();
+    thresholds.sort_unstable();
+    thresholds.dedup();
     let mut found = vec![(best, free_cells)];
-    for &m in &thresholds[lo..] {
+    for &m in &thresholds {
         if avg_max(p, free_sum, m) >= best {
             break;
         }
