@@ -34,25 +34,42 @@ impl Default for OptimizeOptions {
 const COLUMN_BLOCK: usize = 32;
 
 /// Exact minimisation of `lanes` independent chains of `len` cells over `len + 1` variables with
-/// `n` states each. `table[(i * lanes + lane) * n * n + a * n + b]` is the cost of cell i of chain
-/// `lane` given variable i = a and variable i + 1 = b. Writes variable i of chain `lane` to
+/// `n` states each. Cell i of chain `lane` is `t.steps[i * lanes + lane]`: its cost given
+/// variable i = a and variable i + 1 = b (see [`Step`]). Writes variable i of chain `lane` to
 /// `out[i * lanes + lane]`. Ties go to the lowest state, so results are deterministic.
-fn solve_chains(len: usize, lanes: usize, n: usize, table: &[f32], back: &mut Vec<u8>, out: &mut [u8]) {
+fn solve_chains(len: usize, lanes: usize, n: usize, t: &StripTables, back: &mut Vec<u8>, out: &mut [u8]) {
     back.clear();
     back.resize(len * lanes * n, 0);
     let mut dp = vec![[0f32; 8]; lanes];
     for i in 0..len {
         for (lane, d) in dp.iter_mut().enumerate() {
             let cell = (i * lanes + lane) * n;
-            let costs = &table[cell * n..][..n * n];
             let bp = &mut back[cell..][..n];
             let mut next = [f32::INFINITY; 8];
-            for a in 0..n {
-                for b in 0..n {
-                    let v = d[a] + costs[a * n + b];
-                    if v < next[b] {
-                        next[b] = v;
-                        bp[b] = a as u8;
+            match t.steps[i * lanes + lane] {
+                Step::Table(at) => {
+                    let costs = &t.cost[at..][..n * n];
+                    for a in 0..n {
+                        for b in 0..n {
+                            let v = d[a] + costs[a * n + b];
+                            if v < next[b] {
+                                next[b] = v;
+                                bp[b] = a as u8;
+                            }
+                        }
+                    }
+                }
+                // What the table loop gives for costs of 0 on the allowed pairs and infinity
+                // elsewhere: the least allowed d[a] (the lowest a on ties) for each allowed b.
+                Step::Idle { from, to, .. } => {
+                    let (mut least, mut arg) = (f32::INFINITY, 0);
+                    for a in (0..n).filter(|&a| from & (1 << a) != 0) {
+                        if d[a] < least {
+                            (least, arg) = (d[a], a as u8);
+                        }
+                    }
+                    for b in (0..n).filter(|&b| to & (1 << b) != 0 && least < f32::INFINITY) {
+                        (next[b], bp[b]) = (least, arg);
                     }
                 }
             }
@@ -69,22 +86,53 @@ fn solve_chains(len: usize, lanes: usize, n: usize, table: &[f32], back: &mut Ve
     }
 }
 
+/// One cell of a strip's chain.
+#[derive(Clone, Copy)]
+enum Step {
+    /// Its tables start at this offset in [`StripTables::cost`] and [`StripTables::leaf`].
+    Table(usize),
+    /// An inactive cell whose leaf neighbour is inactive too (or absent): the chain variables a,
+    /// b cost nothing when bit a of `from` and bit b of `to` are set (its fixed edges allow them),
+    /// infinity otherwise, and the leaf is `leaf` (the lowest colour its fixed edge allows).
+    Idle { from: u8, to: u8, leaf: u8 },
+}
+
 /// Per-cell tables of a strip move: `cost[a * n + b]`, the cell's error for chain variables a, b
 /// with its leaf edge at its best, plus the cost the leaf adds to the neighbour beyond it; and
-/// that best leaf colour in `leaf[a * n + b]`.
+/// that best leaf colour in `leaf[a * n + b]`; idle cells without tables (see [`Step`]).
 struct StripTables {
     cost: Vec<f32>,
     leaf: Vec<u8>,
+    steps: Vec<Step>,
 }
 
 impl StripTables {
     fn new(cells: usize, n: usize) -> Self {
-        StripTables { cost: Vec::with_capacity(cells * n * n), leaf: Vec::with_capacity(cells * n * n) }
+        StripTables {
+            cost: Vec::with_capacity(cells * n * n),
+            leaf: Vec::with_capacity(cells * n * n),
+            steps: Vec::with_capacity(cells),
+        }
+    }
+
+    /// The best leaf colour of cell `i` (its index in [`Self::steps`]) for chain variables a, b.
+    fn leaf_of(&self, n: usize, i: usize, a: usize, b: usize) -> u8 {
+        match self.steps[i] {
+            Step::Table(at) => self.leaf[at + a * n + b],
+            Step::Idle { from, to, leaf } => {
+                if from & (1 << a) != 0 && to & (1 << b) != 0 {
+                    leaf
+                } else {
+                    0
+                }
+            }
+        }
     }
 
     /// Appends one cell: `own[(a * n + b) * n + s]` is the cell's error, `beyond[s]` the
     /// neighbour's.
     fn push(&mut self, n: usize, beyond: &[f32; 8], own: &[f32]) {
+        self.steps.push(Step::Table(self.cost.len()));
         for ab in own.chunks_exact(n).take(n * n) {
             let (mut best, mut arg) = (f32::INFINITY, 0);
             for (s, (&e, &b)) in ab.iter().zip(beyond).enumerate() {
@@ -98,24 +146,20 @@ impl StripTables {
         }
     }
 
-    /// What [`Self::push`] appends for an inactive cell whose leaf neighbour is inactive too (or
-    /// absent), without a cost lookup: each colouring of its edges `dirs` (as in
-    /// [`CellAt::costs3`], the fourth at `value`) that its fixed edges allow costs nothing with the
-    /// leaf at its lowest allowed colour, every other is infinite. (The grid keeps the
+    /// What [`Self::push`] would append for an inactive cell whose leaf neighbour is inactive too
+    /// (or absent), as a [`Step::Idle`], without a table: each colouring of its edges `dirs` (as
+    /// in [`CellAt::costs3`], the fourth at `value`) that its fixed edges allow costs nothing with
+    /// the leaf at its lowest allowed colour, every other is infinite. (The grid keeps the
     /// constraints, so the neighbour allows just the leaf colours the shared edge does.)
     fn push_idle<C: CellCost>(&mut self, n: usize, cell: &CellAt<C>, dirs: [usize; 4], value: u8) {
-        let fixed = dirs.map(|d| (cell.fixed[d] != FREE).then_some(cell.fixed[d] as usize));
-        let allows = |i: usize, x: usize| fixed[i].is_none_or(|f| f == x);
-        let leaf = fixed[2].unwrap_or(0) as u8;
-        let open = allows(3, value as usize);
-        for a in 0..n {
-            let open = open && allows(0, a);
-            for b in 0..n {
-                let (cost, leaf) = if open && allows(1, b) { (0.0, leaf) } else { (f32::INFINITY, 0) };
-                self.cost.push(cost);
-                self.leaf.push(leaf);
-            }
-        }
+        let fixed = dirs.map(|d| (cell.fixed[d] != FREE).then_some(cell.fixed[d]));
+        let open = fixed[3].is_none_or(|f| f == value);
+        let mask = |f: Option<u8>| match (open, f) {
+            (false, _) => 0,
+            (true, Some(f)) => 1u8 << f,
+            (true, None) => ((1u16 << n) - 1) as u8,
+        };
+        self.steps.push(Step::Idle { from: mask(fixed[0]), to: mask(fixed[1]), leaf: fixed[2].unwrap_or(0) });
     }
 }
 
@@ -270,8 +314,8 @@ fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u
         t.push(n, &below, &own);
     }
     let mut v = vec![0u8; cols + 1];
-    solve_chains(cols, 1, n, &t.cost, back, &mut v);
-    let south = (0..cols).map(|c| t.leaf[c * n * n + v[c] as usize * n + v[c + 1] as usize]).collect();
+    solve_chains(cols, 1, n, &t, back, &mut v);
+    let south = (0..cols).map(|c| t.leaf_of(n, c, v[c] as usize, v[c + 1] as usize)).collect();
     (v, south)
 }
 
@@ -304,12 +348,12 @@ fn column_strips<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, c0: usize, lanes: usiz
         }
     }
     let mut h = vec![0u8; (rows + 1) * lanes];
-    solve_chains(rows, lanes, n, &t.cost, back, &mut h);
+    solve_chains(rows, lanes, n, &t, back, &mut h);
     let mut east = vec![0u8; rows * lanes];
     for r in 0..rows {
         for lane in 0..lanes {
             let (a, b) = (h[r * lanes + lane] as usize, h[(r + 1) * lanes + lane] as usize);
-            east[r * lanes + lane] = t.leaf[(r * lanes + lane) * n * n + a * n + b];
+            east[r * lanes + lane] = t.leaf_of(n, r * lanes + lane, a, b);
         }
     }
     (h, east)
