@@ -174,11 +174,19 @@ fn least_bound(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
     (0..k * k)
         .map(|cell| {
             let fixed = boundary(k, sides, cell / k, cell % k);
-            let allowed = |t: usize| {
-                let digits = [t / (n * n * n), (t / (n * n)) % n, (t / n) % n, t % n];
-                fixed.iter().zip(digits).all(|(f, d)| f.is_none_or(|c| c as usize == d))
-            };
-            (0..n.pow(4)).filter(|&t| allowed(t)).map(|t| err[cell][t]).min().unwrap_or(0)
+            // The colours each side may take: the tile's side colour, or any.
+            let colours = |d: usize| fixed[d].map_or(0..n, |c| c as usize..c as usize + 1);
+            let mut least = u32::MAX;
+            for north in colours(0) {
+                for east in colours(1) {
+                    for south in colours(2) {
+                        for west in colours(3) {
+                            least = least.min(err[cell][((north * n + east) * n + south) * n + west]);
+                        }
+                    }
+                }
+            }
+            least
         })
         .max()
         .unwrap_or(0)
