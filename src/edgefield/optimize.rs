@@ -9,8 +9,8 @@
 //! move is exact, so the error never increases; sweeps repeat until they stop paying.
 //!
 //! A strip's table reads each active cell's costs once per move; a cell that is inactive, like the
-//! neighbour its leaf touches, costs nothing wherever its fixed edges allow and is written without
-//! a cost lookup (most cells, once the larger tiles are placed).
+//! neighbour its leaf touches, costs nothing wherever its fixed edges allow, and its chain step
+//! needs neither a table nor a cost lookup (most cells, once the larger tiles are placed).
 
 use rayon::prelude::*;
 

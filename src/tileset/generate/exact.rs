@@ -59,6 +59,7 @@ fn search(
     join: impl Fn(u64, u64) -> u64,
     mut back: Option<&mut Back>,
 ) -> u64 {
+    assert!(n * n <= 1 << TIE_BITS, "a group's places fit the key's tie bits (at most 16 colours)");
     let states = n.pow(k as u32 + 1);
     let (pow, start, end) = frontier(k, n, sides);
     let [_, east, south, west] = sides.map(|c| c as usize);
