@@ -100,6 +100,9 @@ pub struct Viewer {
     log_timing: bool,
     frames: u64,
     last_frame: Option<Instant>,
+    /// `--log-timing` lines of results the last frame drew, printed once it is presented: what,
+    /// the change's time, the tiling's own and when the frame's UI pass ended.
+    drawn: Vec<(&'static str, Instant, Duration, Instant)>,
 }
 
 impl Viewer {
@@ -140,6 +143,7 @@ impl Viewer {
             log_timing: options.log_timing,
             frames: 0,
             last_frame: None,
+            drawn: Vec::new(),
         };
         if let Some(p) = options.path {
             v.open_path(&p);
@@ -302,6 +306,7 @@ impl Viewer {
     /// The whole window, one frame.
     pub fn ui(&mut self, ui: &mut Ui) {
         let start = Instant::now();
+        self.log_presented(start);
         let ctx = ui.ctx().clone();
         self.worker.set_context(&ctx);
         for r in self.worker.poll() {
@@ -357,10 +362,26 @@ impl Viewer {
         let painted = painted.map(|r| whole_pixels(r, ui.pixels_per_point()));
         ui.painter().set(background, fill_around(panel, painted.as_slice(), fill));
 
-        self.log_frame(start);
+        self.log_frame(&ctx, start);
     }
 
-    fn log_frame(&mut self, start: Instant) {
+    /// Prints the `--log-timing` lines of the results the previous frame drew: eframe starts this
+    /// pass only once that frame's paint and present have returned, so `now` bounds its
+    /// presentation from above (under lavapipe the paint takes 12-25 ms after the UI pass).
+    fn log_presented(&mut self, now: Instant) {
+        for (what, since, took, drawn) in self.drawn.drain(..) {
+            let ms = |d: Duration| d.as_secs_f64() * 1e3;
+            println!(
+                "wangfab view: change -> {what} {:.1} ms ({} {:.1} ms, UI pass done at {:.1} ms)",
+                ms(now - since),
+                if what == "displayed" { "tiling" } else { "preview tiling" },
+                ms(took),
+                ms(drawn - since)
+            );
+        }
+    }
+
+    fn log_frame(&mut self, ctx: &egui::Context, start: Instant) {
         let now = Instant::now();
         if self.log_timing {
             let since = self.last_frame.map_or(0.0, |t| (now - t).as_secs_f64() * 1e3);
@@ -381,11 +402,7 @@ impl Viewer {
             && let Some(took) = p.preview.take()
             && self.log_timing
         {
-            println!(
-                "wangfab view: change -> preview displayed {:.1} ms (preview tiling {:.1} ms)",
-                (now - p.since).as_secs_f64() * 1e3,
-                took.as_secs_f64() * 1e3
-            );
+            self.drawn.push(("preview displayed", p.since, took, now));
         }
         // The full result of the latest change arrived, and this frame drew it.
         if !self.preview
@@ -393,11 +410,11 @@ impl Viewer {
             && let Some(p) = self.pending.take()
             && self.log_timing
         {
-            println!(
-                "wangfab view: change -> displayed {:.1} ms (tiling {:.1} ms)",
-                (now - p.since).as_secs_f64() * 1e3,
-                p.tiling.unwrap_or_default().as_secs_f64() * 1e3
-            );
+            self.drawn.push(("displayed", p.since, p.tiling.unwrap_or_default(), now));
+        }
+        // The next pass prints them, and begins right after this frame is presented.
+        if !self.drawn.is_empty() {
+            ctx.request_repaint();
         }
         self.frames += 1;
         self.last_frame = Some(now);
