@@ -306,8 +306,11 @@ impl Viewer {
     /// The whole window, one frame.
     pub fn ui(&mut self, ui: &mut Ui) {
         let start = Instant::now();
-        self.log_presented(start);
         let ctx = ui.ctx().clone();
+        // A frame's later passes (a discarded layout) come before its paint.
+        if ctx.current_pass_index() == 0 {
+            self.log_presented(start);
+        }
         self.worker.set_context(&ctx);
         for r in self.worker.poll() {
             self.handle(r);
