@@ -151,15 +151,11 @@ impl StripTables {
     /// in [`CellAt::costs3`], the fourth at `value`) that its fixed edges allow costs nothing with
     /// the leaf at its lowest allowed colour, every other is infinite. (The grid keeps the
     /// constraints, so the neighbour allows just the leaf colours the shared edge does.)
-    fn push_idle<C: CellCost>(&mut self, n: usize, cell: &CellAt<C>, dirs: [usize; 4], value: u8) {
-        let fixed = dirs.map(|d| (cell.fixed[d] != FREE).then_some(cell.fixed[d]));
-        let open = fixed[3].is_none_or(|f| f == value);
-        let mask = |f: Option<u8>| match (open, f) {
-            (false, _) => 0,
-            (true, Some(f)) => 1u8 << f,
-            (true, None) => ((1u16 << n) - 1) as u8,
-        };
-        self.steps.push(Step::Idle { from: mask(fixed[0]), to: mask(fixed[1]), leaf: fixed[2].unwrap_or(0) });
+    fn push_idle<C: CellCost>(&mut self, cell: &CellAt<C>, dirs: [usize; 4], value: u8) {
+        let open = cell.colours(dirs[3]).contains(&(value as usize));
+        let mask = |d: usize| if open { cell.colours(d).fold(0u8, |m, x| m | 1 << x) } else { 0 };
+        let leaf = cell.colours(dirs[2]).start as u8;
+        self.steps.push(Step::Idle { from: mask(dirs[0]), to: mask(dirs[1]), leaf });
     }
 }
 
@@ -227,6 +223,14 @@ impl<C: CellCost> CellAt<'_, C> {
         self.cost.cost(self.c, self.r, ((no as usize * n + e as usize) * n + so as usize) * n + w as usize)
     }
 
+    /// The colours edge `d` (0 north, 1 east, 2 south, 3 west) may take: all, or its fixed one.
+    fn colours(&self, d: usize) -> std::ops::Range<usize> {
+        match self.fixed[d] {
+            FREE => 0..self.n,
+            f => f as usize..f as usize + 1,
+        }
+    }
+
     /// [`Self::get`] for every colouring of three edges, the fourth at `value`: edges `dirs`
     /// (0 north, 1 east, 2 south, 3 west; the fourth last) at x, y, z go to
     /// `out[(x * n + y) * n + z]`. The cell's costs are read once, through `scratch` (colours^4).
@@ -234,12 +238,9 @@ impl<C: CellCost> CellAt<'_, C> {
         let n = self.n;
         let out = &mut out[..n * n * n];
         out.fill(f32::INFINITY);
-        let fixed = self.fixed.map(|f| (f != FREE).then_some(f as usize));
-        if fixed[dirs[3]].is_some_and(|f| f != value as usize) {
+        if !self.colours(dirs[3]).contains(&(value as usize)) {
             return;
         }
-        // The colours an edge may take: all, or its fixed one.
-        let colours = |d: usize| fixed[d].map_or(0..n, |f| f..f + 1);
         // A direction's weight in the tuple index (north * n^3 + east * n^2 + south * n + west).
         let weight = [n * n * n, n * n, n, 1];
         let base = value as usize * weight[dirs[3]];
@@ -247,9 +248,9 @@ impl<C: CellCost> CellAt<'_, C> {
         if self.active {
             self.cost.costs(self.c, self.r, scratch);
         }
-        for x in colours(dirs[0]) {
-            for y in colours(dirs[1]) {
-                for z in colours(dirs[2]) {
+        for x in self.colours(dirs[0]) {
+            for y in self.colours(dirs[1]) {
+                for z in self.colours(dirs[2]) {
                     out[(x * n + y) * n + z] = if self.active { scratch[base + x * wx + y * wy + z * wz] } else { 0.0 };
                 }
             }
@@ -301,7 +302,7 @@ fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u
         let (cell, no) = (k.at(c, r), g.h[r * cols + c]);
         let below_cell = (r + 1 < rows).then(|| k.at(c, r + 1));
         if !cell.active && below_cell.as_ref().is_none_or(|b| !b.active) {
-            t.push_idle(n, &cell, dirs, no);
+            t.push_idle(&cell, dirs, no);
             continue;
         }
         let mut below = [0f32; 8];
@@ -335,7 +336,7 @@ fn column_strips<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, c0: usize, lanes: usiz
             let (cell, w) = (k.at(c, r), g.v[vr]);
             let right_cell = (c + 1 < cols).then(|| k.at(c + 1, r));
             if !cell.active && right_cell.as_ref().is_none_or(|x| !x.active) {
-                t.push_idle(n, &cell, dirs, w);
+                t.push_idle(&cell, dirs, w);
                 continue;
             }
             let mut right = [0f32; 8];
