@@ -100,9 +100,9 @@ pub struct Viewer {
     log_timing: bool,
     frames: u64,
     last_frame: Option<Instant>,
-    /// `--log-timing` lines of results the last frame drew, printed once it is presented: what,
-    /// the change's time, the tiling's own and when the frame's UI pass ended.
-    drawn: Vec<(&'static str, Instant, Duration, Instant)>,
+    /// `--log-timing` lines of results the last frame drew, printed once it is presented: whether
+    /// a preview, the change's time, the tiling's own and when the frame's UI pass ended.
+    drawn: Vec<(bool, Instant, Duration, Instant)>,
 }
 
 impl Viewer {
@@ -372,12 +372,12 @@ impl Viewer {
     /// pass only once that frame's paint and present have returned, so `now` bounds its
     /// presentation from above (under lavapipe the paint takes 12-25 ms after the UI pass).
     fn log_presented(&mut self, now: Instant) {
-        for (what, since, took, drawn) in self.drawn.drain(..) {
+        for (preview, since, took, drawn) in self.drawn.drain(..) {
             let ms = |d: Duration| d.as_secs_f64() * 1e3;
+            let what = if preview { "preview " } else { "" };
             println!(
-                "wangfab view: change -> {what} {:.1} ms ({} {:.1} ms, UI pass done at {:.1} ms)",
+                "wangfab view: change -> {what}displayed {:.1} ms ({what}tiling {:.1} ms, UI pass done at {:.1} ms)",
                 ms(now - since),
-                if what == "displayed" { "tiling" } else { "preview tiling" },
                 ms(took),
                 ms(drawn - since)
             );
@@ -405,7 +405,7 @@ impl Viewer {
             && let Some(took) = p.preview.take()
             && self.log_timing
         {
-            self.drawn.push(("preview displayed", p.since, took, now));
+            self.drawn.push((true, p.since, took, now));
         }
         // The full result of the latest change arrived, and this frame drew it.
         if !self.preview
@@ -413,7 +413,7 @@ impl Viewer {
             && let Some(p) = self.pending.take()
             && self.log_timing
         {
-            self.drawn.push(("displayed", p.since, p.tiling.unwrap_or_default(), now));
+            self.drawn.push((false, p.since, p.tiling.unwrap_or_default(), now));
         }
         // The next pass prints them, and begins right after this frame is presented.
         if !self.drawn.is_empty() {
