@@ -93,6 +93,14 @@ pub trait Scorer: Sync {
     /// One line naming the device, e.g. "CPU (rayon, 2 threads)".
     fn name(&self) -> String;
     fn rank(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams) -> Ranking;
+
+    /// The ranking at the superpixels `at` (column, row) only; the others may be left without
+    /// candidates. A level's dynamic tiles are tried only where its own tiles failed (section
+    /// 5.2), a small part of the map. The default ranks every superpixel.
+    fn rank_at(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams, at: &[(usize, usize)]) -> Ranking {
+        let _ = at;
+        self.rank(map, cands, params)
+    }
 }
 
 /// The reference implementation, parallel over superpixel rows.
@@ -243,39 +251,60 @@ impl Scorer for CpuScorer {
     }
 
     fn rank(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams) -> Ranking {
-        let k = cands.k;
-        assert!((1..=MAX_K).contains(&k), "tile side {k} outside 1..={MAX_K}");
-        let (across, down) = (map.cols / k, map.rows / k);
-        let keep = params.keep.max(1);
-        let t = Transposed::new(cands);
-        let mut entries = vec![(NONE, NONE); across * down * keep];
-        if across > 0 {
-            entries.par_chunks_mut(across * keep).enumerate().for_each(|(j, row)| {
-                let mut patch = Vec::with_capacity(k * k);
-                let mut g = Vec::with_capacity(k * k);
-                let mut s = t.scratch();
-                for (i, top) in row.chunks_mut(keep).enumerate() {
-                    map.patch(i * k, j * k, k, &mut patch);
-                    gradients_into(&patch, k, &mut g);
-                    let w = if k == 1 || is_uniform(&g, k, params.gradient_threshold) { UNIFORM } else { GRADIENT };
-                    t.errors(&mut s, &patch, &g, w);
-                    // Most candidates lose to the current last entry: skip whole chunks whose
-                    // least error cannot enter (a vectorised minimum) before looking closer.
-                    for (chunk, errs) in s.err.chunks(16).enumerate() {
-                        if errs.iter().copied().min().unwrap_or(NONE) > top[keep - 1].0 {
-                            continue;
-                        }
-                        for (c, &e) in errs.iter().enumerate() {
-                            if e <= top[keep - 1].0 {
-                                insert_ranked(top, (e, (chunk * 16 + c) as u32));
-                            }
+        rank_where(map, cands, params, None)
+    }
+
+    fn rank_at(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams, at: &[(usize, usize)]) -> Ranking {
+        let across = map.cols / cands.k.max(1);
+        let mut wanted = vec![false; across * (map.rows / cands.k.max(1))];
+        for &(i, j) in at {
+            wanted[j * across + i] = true;
+        }
+        rank_where(map, cands, params, Some(&wanted))
+    }
+}
+
+/// [`CpuScorer`]'s ranking of every superpixel, or of those `wanted` (`j * across + i`) alone.
+fn rank_where(map: &QuantisedMap, cands: &Candidates, params: &ScoreParams, wanted: Option<&[bool]>) -> Ranking {
+    let k = cands.k;
+    assert!((1..=MAX_K).contains(&k), "tile side {k} outside 1..={MAX_K}");
+    let (across, down) = (map.cols / k, map.rows / k);
+    let keep = params.keep.max(1);
+    let t = Transposed::new(cands);
+    let mut entries = vec![(NONE, NONE); across * down * keep];
+    if across > 0 {
+        entries.par_chunks_mut(across * keep).enumerate().for_each(|(j, row)| {
+            let wanted = wanted.map(|w| &w[j * across..][..across]);
+            if wanted.is_some_and(|w| !w.contains(&true)) {
+                return;
+            }
+            let mut patch = Vec::with_capacity(k * k);
+            let mut g = Vec::with_capacity(k * k);
+            let mut s = t.scratch();
+            for (i, top) in row.chunks_mut(keep).enumerate() {
+                if wanted.is_some_and(|w| !w[i]) {
+                    continue;
+                }
+                map.patch(i * k, j * k, k, &mut patch);
+                gradients_into(&patch, k, &mut g);
+                let w = if k == 1 || is_uniform(&g, k, params.gradient_threshold) { UNIFORM } else { GRADIENT };
+                t.errors(&mut s, &patch, &g, w);
+                // Most candidates lose to the current last entry: skip whole chunks whose
+                // least error cannot enter (a vectorised minimum) before looking closer.
+                for (chunk, errs) in s.err.chunks(16).enumerate() {
+                    if errs.iter().copied().min().unwrap_or(NONE) > top[keep - 1].0 {
+                        continue;
+                    }
+                    for (c, &e) in errs.iter().enumerate() {
+                        if e <= top[keep - 1].0 {
+                            insert_ranked(top, (e, (chunk * 16 + c) as u32));
                         }
                     }
                 }
-            });
-        }
-        Ranking { k, keep, across, down, entries }
+            }
+        });
     }
+    Ranking { k, keep, across, down, entries }
 }
 
 #[cfg(test)]
@@ -303,6 +332,32 @@ mod tests {
                     .collect();
                 all.sort();
                 assert_eq!(r.of(i, j).collect::<Vec<_>>(), all[..5].to_vec(), "k = {k}, superpixel ({i}, {j})");
+            }
+        }
+    }
+
+    proptest::proptest! {
+        /// Ranking some superpixels gives each of them its full ranking, and leaves every other
+        /// superpixel without candidates.
+        #[test]
+        fn ranking_some_superpixels_ranks_them_as_all(
+            k in 1usize..=4,
+            q in proptest::collection::vec(0u16..4096, 12 * 9),
+            picks in proptest::collection::vec(proptest::bool::weighted(0.3), 12 * 9),
+        ) {
+            let (cols, rows) = (12, 9);
+            let map = QuantisedMap { cols, rows, q };
+            let cands = Candidates { k, density: (0..k * k * 40).map(|i| ((i * 131) % 4096) as u16).collect() };
+            let params = ScoreParams { keep: 5, ..ScoreParams::default() };
+            let (across, down) = (cols / k, rows / k);
+            let at: Vec<(usize, usize)> =
+                (0..across * down).filter(|&s| picks[s]).map(|s| (s % across, s / across)).collect();
+            let all = CpuScorer.rank(&map, &cands, &params);
+            let some = CpuScorer.rank_at(&map, &cands, &params, &at);
+            for (i, j) in (0..down).flat_map(|j| (0..across).map(move |i| (i, j))) {
+                let want: Vec<(u32, u32)> =
+                    if at.contains(&(i, j)) { all.of(i, j).collect() } else { Vec::new() };
+                proptest::prop_assert_eq!(some.of(i, j).collect::<Vec<_>>(), want, "superpixel ({}, {})", i, j);
             }
         }
     }

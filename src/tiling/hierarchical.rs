@@ -330,9 +330,9 @@ fn tile_levels(
             let new = generate_dynamic(set, map, k, &left, &params);
             report.dynamic_types = new.len();
             // The superpixels left failed every old candidate in their ranking, and placing more
-            // tiles only adds constraints: only the new candidates need ranking.
+            // tiles only adds constraints: only the new candidates need ranking, and only there.
             let (meta, cands) = candidates(&new, k);
-            let ranking = scorer.rank(&qmap, &cands, &opts.score);
+            let ranking = scorer.rank_at(&qmap, &cands, &opts.score, &left);
             let before = partial.placements.len();
             place_level(&mut partial, &new, &meta, &ranking, &mut used, k, &psi_of, &left);
             report.dynamic_placed = partial.placements.len() - before;

@@ -26,12 +26,14 @@ struct Memo {
     misses: u64,
 }
 
-/// A 64-bit fingerprint of everything a ranking depends on.
-fn fingerprint(map: &QuantisedMap, cands: &Candidates, params: &ScoreParams) -> u64 {
+/// A 64-bit fingerprint of everything a ranking depends on: the superpixels ranked too, when
+/// only some are.
+fn fingerprint(map: &QuantisedMap, cands: &Candidates, params: &ScoreParams, at: Option<&[(usize, usize)]>) -> u64 {
     let mut h = std::collections::hash_map::DefaultHasher::new();
     (map.cols, map.rows, &map.q).hash(&mut h);
     (cands.k, &cands.density).hash(&mut h);
     (params.gradient_threshold.to_bits(), params.keep).hash(&mut h);
+    at.hash(&mut h);
     h.finish()
 }
 
@@ -45,15 +47,9 @@ impl CachingScorer {
         let m = self.memo.lock().unwrap_or_else(|e| e.into_inner());
         (m.hits, m.misses)
     }
-}
 
-impl Scorer for CachingScorer {
-    fn name(&self) -> String {
-        format!("{} (rankings cached)", self.inner.name())
-    }
-
-    fn rank(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams) -> Ranking {
-        let key = fingerprint(map, cands, params);
+    /// The ranking remembered under `key`, or the one `rank` makes, remembered from now on.
+    fn remembered(&self, key: u64, rank: impl FnOnce() -> Ranking) -> Ranking {
         {
             let mut m = self.memo.lock().unwrap_or_else(|e| e.into_inner());
             if let Some(r) = m.rankings.get(&key).cloned() {
@@ -62,7 +58,7 @@ impl Scorer for CachingScorer {
             }
             m.misses += 1;
         }
-        let ranking = self.inner.rank(map, cands, params);
+        let ranking = rank();
         let mut m = self.memo.lock().unwrap_or_else(|e| e.into_inner());
         if m.rankings.insert(key, ranking.clone()).is_none() {
             m.order.push(key);
@@ -72,6 +68,20 @@ impl Scorer for CachingScorer {
             }
         }
         ranking
+    }
+}
+
+impl Scorer for CachingScorer {
+    fn name(&self) -> String {
+        format!("{} (rankings cached)", self.inner.name())
+    }
+
+    fn rank(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams) -> Ranking {
+        self.remembered(fingerprint(map, cands, params, None), || self.inner.rank(map, cands, params))
+    }
+
+    fn rank_at(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams, at: &[(usize, usize)]) -> Ranking {
+        self.remembered(fingerprint(map, cands, params, Some(at)), || self.inner.rank_at(map, cands, params, at))
     }
 }
 
@@ -93,5 +103,22 @@ mod tests {
         assert_eq!(first, CpuScorer.rank(&map, &cands, &params));
         assert_eq!(first, second);
         assert_eq!(cache.counts(), (1, 1));
+    }
+
+    /// A ranking of some superpixels is remembered under them: the same ones hit, others (or
+    /// all of them) are ranked anew.
+    #[test]
+    fn rankings_of_some_superpixels_are_remembered_by_them() {
+        let density: Vec<f32> = (0..64).map(|i| 0.1 + 0.8 * (i % 7) as f32 / 7.0).collect();
+        let map = QuantisedMap::new(&DensityMap::new(8, 8, density));
+        let cands = Candidates { k: 2, density: (0..40).map(|i| (i * 97 % 4096) as u16).collect() };
+        let params = ScoreParams::default();
+        let cache = CachingScorer::new(Box::new(CpuScorer));
+        let (a, b) = ([(0, 0), (3, 1)], [(1, 2)]);
+        assert_eq!(cache.rank_at(&map, &cands, &params, &a), CpuScorer.rank_at(&map, &cands, &params, &a));
+        assert_eq!(cache.rank_at(&map, &cands, &params, &b), CpuScorer.rank_at(&map, &cands, &params, &b));
+        assert_eq!(cache.rank(&map, &cands, &params), CpuScorer.rank(&map, &cands, &params));
+        assert_eq!(cache.rank_at(&map, &cands, &params, &a), CpuScorer.rank_at(&map, &cands, &params, &a));
+        assert_eq!(cache.counts(), (1, 3));
     }
 }
