@@ -1,6 +1,8 @@
 //! The viewer's hot paths (issue: the egui viewer), on the CPU path as the viewer runs here:
 //! - psi change -> new halftone image for 200 x 200 cells: the tiling with warm ranking caches,
 //!   the scene, and the visible halftone rendered at 4 pixels per cell (the whole wall in 800 x 800);
+//!   between two psi values (0.1 and 0.08, so the dynamic tiles of each repeat), and to a psi not
+//!   asked for before (0.070 to 0.130 in steps of 0.001, as the slider moves);
 //! - a pan frame on a 1000 x 1000 plan at 8 pixels per cell in a 1280 x 800 canvas: the camera moves
 //!   8 pixels a frame and the view texture is re-rendered whenever the visible cells leave it
 //!   (mean over frames), and the cost of one such re-render.
@@ -52,6 +54,18 @@ fn psi_change(c: &mut Criterion) {
         b.iter(|| {
             flip = !flip;
             params.psi = if flip { 0.1 } else { 0.08 };
+            let (scene, _) = tiler.tile(&input, &params, 200).unwrap();
+            let region = Region { col: 0, row: 0, cols: 200, rows: 200 };
+            render(&scene, View::Halftone, region, Scale { px: 4, bin: 1 }, &mut rasters, &CpuCoverage).unwrap()
+        })
+    });
+    // The slider's psi values, 0.001 apart, each visited once per 61 iterations in a scattered
+    // order: their dynamic tiles are new to the ranking cache unless they repeat an earlier set.
+    let mut step = 0;
+    g.bench_function("psi change to a new psi -> halftone 200x200", |b| {
+        b.iter(|| {
+            step += 1;
+            params.psi = 0.070 + 0.001 * ((step * 37) % 61) as f64;
             let (scene, _) = tiler.tile(&input, &params, 200).unwrap();
             let region = Region { col: 0, row: 0, cols: 200, rows: 200 };
             render(&scene, View::Halftone, region, Scale { px: 4, bin: 1 }, &mut rasters, &CpuCoverage).unwrap()
