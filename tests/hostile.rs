@@ -466,11 +466,11 @@ fn mutate(doc: &mut Value, m: &Mutation) {
         4 => *node = Value::Null,
         5 => *node = serde_json::json!([]),
         6 => {
-            if let Value::Array(a) = node {
-                if !a.is_empty() {
-                    let x = a[m.arg as usize % a.len()].clone();
-                    a.push(x);
-                }
+            if let Value::Array(a) = node
+                && !a.is_empty()
+            {
+                let x = a[m.arg as usize % a.len()].clone();
+                a.push(x);
             }
         }
         7 => {

@@ -133,7 +133,7 @@ impl Viewer {
             path_field: String::new(),
             shown_path: None,
             recent: Recent::at(options.recent),
-            browser: Browser::new(),
+            browser: Browser::default(),
             sweep: Sweep::default(),
             sweep_params: None,
             mode: Mode::Halftone,

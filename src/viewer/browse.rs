@@ -27,11 +27,13 @@ pub struct Browser {
     error: Option<String>,
 }
 
-impl Browser {
-    pub fn new() -> Self {
+impl Default for Browser {
+    fn default() -> Self {
         Browser { shown: false, dir: PathBuf::new(), entries: Vec::new(), error: None }
     }
+}
 
+impl Browser {
     /// Shows the dialog on the folder of `near` (a file or folder; else the working folder).
     pub fn show_at(&mut self, near: &Path) {
         let dir = if near.is_dir() { near.to_path_buf() } else { near.parent().unwrap_or(Path::new("")).to_path_buf() };

@@ -511,8 +511,8 @@ impl<'p, 'a> Solver<'p, 'a> {
         let (n, b) = (self.p.n, self.p.b);
         let pairs = self.pairs(&table.cross, combo);
         for &d in &table.cross {
-            for i in 0..2 {
-                Self::put(out, self.side_edge(q, d, i), pairs[d][i]);
+            for (i, &colour) in pairs[d].iter().enumerate() {
+                Self::put(out, self.side_edge(q, d, i), colour);
             }
         }
         if table.cost[combo].1 {
@@ -688,14 +688,14 @@ mod tests {
             let h: Vec<u8> = (0..hl).map(|e| choices[e][pick[e]]).collect();
             let v: Vec<u8> = (0..vl).map(|e| choices[hl + e][pick[hl + e]]).collect();
             let mut unary = 0.0;
-            for e in 0..hl {
+            for (e, &colour) in h.iter().enumerate() {
                 if let Some(u) = border_unary(true, e) {
-                    unary += p.unary[u * MAX_COLORS + h[e] as usize];
+                    unary += p.unary[u * MAX_COLORS + colour as usize];
                 }
             }
-            for e in 0..vl {
+            for (e, &colour) in v.iter().enumerate() {
                 if let Some(u) = border_unary(false, e) {
-                    unary += p.unary[u * MAX_COLORS + v[e] as usize];
+                    unary += p.unary[u * MAX_COLORS + colour as usize];
                 }
             }
             let cell = |x: usize, y: usize| {

@@ -265,7 +265,7 @@ fn mark_around(dirty: &mut [bool], across: usize, down: usize, bx: usize, by: us
 impl Engine<'_> {
     /// The state of a plan tiled with this engine's tiles (the psi pipeline's warm start): its
     /// pieces, and every unit edge from the sides of the tile laid on it.
-    pub fn from_plan(&self, plan: &Plan) -> State {
+    pub fn state_of(&self, plan: &Plan) -> State {
         let pad = self.pad;
         let index: std::collections::HashMap<&str, usize> =
             self.set.combined.iter().enumerate().map(|(i, t)| (t.id.as_str(), i)).collect();

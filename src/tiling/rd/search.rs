@@ -120,7 +120,7 @@ pub fn tile_rd(
     let mut with_warm = set.clone();
     with_warm.combined.extend(dynamic_tiles(set, &warm.plan));
     let base = Engine::new(with_warm.clone(), &pad, Allowed::all(&with_warm), &opts.sizes);
-    let start = base.from_plan(&warm.plan);
+    let start = base.state_of(&warm.plan);
     let (engine, state, lambda, mu, dynamic) = match aim {
         Aim::Lambda(l) => {
             let l = l as f32;
@@ -587,7 +587,7 @@ impl Search<'_> {
             // The all-largest tiling's pieces stay, so that P_min can always be met.
             let keep: Vec<usize> = engine.best_uniform().map_or(Vec::new(), |u| select::used(&engine, &u).0);
             let (allowed, worth) = select::within(&engine, &s, lambda, budget, strict, &keep);
-            mu = Some(worth as f64);
+            mu = Some(worth);
             let pad = engine.pad;
             engine = Engine::new(engine.set, pad, allowed, &self.opts.sizes);
             engine.descend(&mut s, lambda, &self.opts.stop);
