@@ -55,6 +55,12 @@ fn dist2(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 
 /// k-means with a k-means++ start; returns each point's cluster.
 pub fn kmeans(points: &[[f64; 3]], groups: usize, seed: u64) -> Vec<usize> {
+    lloyd(points, kmeans_pp(points, groups, seed))
+}
+
+/// The k-means++ start: a seeded random point, then up to `groups` in all, each drawn with
+/// probability proportional to its squared distance from the nearest one drawn.
+fn kmeans_pp(points: &[[f64; 3]], groups: usize, seed: u64) -> Vec<[f64; 3]> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut centres = vec![points[rng.random_range(0..points.len())]];
     while centres.len() < groups {
@@ -71,21 +77,39 @@ pub fn kmeans(points: &[[f64; 3]], groups: usize, seed: u64) -> Vec<usize> {
         });
         centres.push(points[idx.unwrap_or(points.len() - 1)]);
     }
+    centres
+}
+
+/// Lloyd's iterations from `centres`: each point to its nearest centre, each centre to its
+/// members' mean, until nothing moves (at most [`KMEANS_ITERATIONS`]).
+fn lloyd(points: &[[f64; 3]], mut centres: Vec<[f64; 3]>) -> Vec<usize> {
     let mut assign = vec![0; points.len()];
     for _ in 0..KMEANS_ITERATIONS {
+        // The nearest centre, the lowest index on ties.
         let next: Vec<usize> = points
             .iter()
             .map(|p| {
-                (0..centres.len()).fold(0, |b, c| if dist2(p, &centres[c]) < dist2(p, &centres[b]) { c } else { b })
+                let mut best = (0, dist2(p, &centres[0]));
+                for (c, centre) in centres.iter().enumerate().skip(1) {
+                    let d = dist2(p, centre);
+                    if d < best.1 {
+                        best = (c, d);
+                    }
+                }
+                best.0
             })
             .collect();
         let changed = next != assign;
         assign = next;
-        for (c, centre) in centres.iter_mut().enumerate() {
-            let members: Vec<&[f64; 3]> =
-                points.iter().zip(&assign).filter(|(_, a)| **a == c).map(|(p, _)| p).collect();
-            if !members.is_empty() {
-                *centre = [0, 1, 2].map(|d| members.iter().map(|m| m[d]).sum::<f64>() / members.len() as f64);
+        // Each centre the mean of its members, summed in point order (from -0.0, as `Sum` does).
+        let mut sums = vec![([-0.0f64; 3], 0usize); centres.len()];
+        for (p, &c) in points.iter().zip(&assign) {
+            (0..3).for_each(|d| sums[c].0[d] += p[d]);
+            sums[c].1 += 1;
+        }
+        for (centre, (sum, members)) in centres.iter_mut().zip(sums) {
+            if members > 0 {
+                *centre = sum.map(|s| s / members as f64);
             }
         }
         if !changed {
@@ -140,4 +164,54 @@ pub fn generate_dynamic(
         Origin::Dynamic,
         |c| format!("dyn{k}-{c:02}"),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lloyd's iterations written out plainly: each point to its nearest centre (lowest index on
+    /// ties), each centre to its members' mean (one sum per centre and coordinate), until nothing
+    /// moves.
+    fn plain_lloyd(points: &[[f64; 3]], mut centres: Vec<[f64; 3]>) -> Vec<usize> {
+        let mut assign = vec![0; points.len()];
+        for _ in 0..KMEANS_ITERATIONS {
+            let next: Vec<usize> = points
+                .iter()
+                .map(|p| {
+                    (0..centres.len()).fold(0, |b, c| if dist2(p, &centres[c]) < dist2(p, &centres[b]) { c } else { b })
+                })
+                .collect();
+            let changed = next != assign;
+            assign = next;
+            for (c, centre) in centres.iter_mut().enumerate() {
+                let members: Vec<&[f64; 3]> =
+                    points.iter().zip(&assign).filter(|(_, a)| **a == c).map(|(p, _)| p).collect();
+                if !members.is_empty() {
+                    *centre = [0, 1, 2].map(|d| members.iter().map(|m| m[d]).sum::<f64>() / members.len() as f64);
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        assign
+    }
+
+    proptest::proptest! {
+        /// The clustering is Lloyd's, exactly: the same clusters as the plain iterations, on
+        /// random points with repeated coordinates (ties) and empty clusters.
+        #[test]
+        fn kmeans_is_lloyds_iterations(
+            coords in proptest::collection::vec(0u8..6, 3..120),
+            groups in 1usize..9,
+            seed in 0u64..1000,
+        ) {
+            let points: Vec<[f64; 3]> =
+                coords.chunks_exact(3).map(|c| [0, 1, 2].map(|d| c[d] as f64 * 0.1 - 0.2)).collect();
+            proptest::prop_assume!(!points.is_empty());
+            let start = kmeans_pp(&points, groups, seed);
+            proptest::prop_assert_eq!(kmeans(&points, groups, seed), plain_lloyd(&points, start));
+        }
+    }
 }
