@@ -8,22 +8,32 @@ use std::sync::Mutex;
 
 use crate::matching::{Candidates, QuantisedMap, Ranking, ScoreParams, Scorer};
 
-/// Rankings kept; the oldest is dropped past this (a tiling asks for a few per level).
+/// Rankings kept at most (a tiling asks for a few per level).
 const CAPACITY: usize = 64;
 
-/// Wraps a scorer and remembers its rankings by a fingerprint of the inputs.
+/// Bytes of rankings kept at most: at 1000 x 1000 cells one 2x2 ranking takes 32 MiB.
+const MAX_BYTES: usize = 256 << 20;
+
+/// Wraps a scorer and remembers its rankings by a fingerprint of the inputs; past
+/// [`CAPACITY`] rankings or [`MAX_BYTES`], the least recently used go.
 pub struct CachingScorer {
     inner: Box<dyn Scorer>,
     memo: Mutex<Memo>,
+    limits: (usize, usize),
 }
 
 #[derive(Default)]
 struct Memo {
     rankings: HashMap<u64, Ranking>,
-    /// Keys in insertion order, for eviction.
+    /// Keys from the least to the most recently used, for eviction.
     order: Vec<u64>,
+    bytes: usize,
     hits: u64,
     misses: u64,
+}
+
+fn bytes_of(r: &Ranking) -> usize {
+    r.entries.len() * size_of::<(u32, u32)>()
 }
 
 /// A 64-bit fingerprint of everything a ranking depends on: the superpixels ranked too, when
@@ -39,7 +49,12 @@ fn fingerprint(map: &QuantisedMap, cands: &Candidates, params: &ScoreParams, at:
 
 impl CachingScorer {
     pub fn new(inner: Box<dyn Scorer>) -> Self {
-        CachingScorer { inner, memo: Mutex::default() }
+        Self::with_limits(inner, CAPACITY, MAX_BYTES)
+    }
+
+    /// A cache of at most `rankings` rankings and `bytes` bytes of them.
+    pub fn with_limits(inner: Box<dyn Scorer>, rankings: usize, bytes: usize) -> Self {
+        CachingScorer { inner, memo: Mutex::default(), limits: (rankings, bytes) }
     }
 
     /// (hits, misses) so far.
@@ -54,6 +69,8 @@ impl CachingScorer {
             let mut m = self.memo.lock().unwrap_or_else(|e| e.into_inner());
             if let Some(r) = m.rankings.get(&key).cloned() {
                 m.hits += 1;
+                m.order.retain(|&k| k != key);
+                m.order.push(key);
                 return r;
             }
             m.misses += 1;
@@ -62,9 +79,13 @@ impl CachingScorer {
         let mut m = self.memo.lock().unwrap_or_else(|e| e.into_inner());
         if m.rankings.insert(key, ranking.clone()).is_none() {
             m.order.push(key);
-            if m.order.len() > CAPACITY {
+            m.bytes += bytes_of(&ranking);
+            let (most, most_bytes) = self.limits;
+            while m.order.len() > most || (m.bytes > most_bytes && m.order.len() > 1) {
                 let old = m.order.remove(0);
-                m.rankings.remove(&old);
+                if let Some(r) = m.rankings.remove(&old) {
+                    m.bytes -= bytes_of(&r);
+                }
             }
         }
         ranking
@@ -120,5 +141,30 @@ mod tests {
         assert_eq!(cache.rank(&map, &cands, &params), CpuScorer.rank(&map, &cands, &params));
         assert_eq!(cache.rank_at(&map, &cands, &params, &a), CpuScorer.rank_at(&map, &cands, &params, &a));
         assert_eq!(cache.counts(), (1, 3));
+    }
+
+    /// Past its limits the cache drops the least recently used ranking, by count and by bytes.
+    #[test]
+    fn the_least_recently_used_ranking_goes_first() {
+        let density: Vec<f32> = (0..64).map(|i| 0.1 + 0.8 * (i % 7) as f32 / 7.0).collect();
+        let map = QuantisedMap::new(&DensityMap::new(8, 8, density));
+        let cands = Candidates { k: 2, density: (0..40).map(|i| (i * 97 % 4096) as u16).collect() };
+        let params = ScoreParams::default();
+        let [a, b, c] = [[(0, 0)], [(1, 1)], [(2, 2)]];
+        let bytes = bytes_of(&CpuScorer.rank(&map, &cands, &params));
+        for cache in [
+            CachingScorer::with_limits(Box::new(CpuScorer), 2, usize::MAX),
+            CachingScorer::with_limits(Box::new(CpuScorer), 64, 2 * bytes),
+        ] {
+            cache.rank_at(&map, &cands, &params, &a);
+            cache.rank_at(&map, &cands, &params, &b);
+            cache.rank_at(&map, &cands, &params, &a); // a hit: b is now the least recently used
+            cache.rank_at(&map, &cands, &params, &c); // b goes
+            assert_eq!(cache.counts(), (1, 3));
+            cache.rank_at(&map, &cands, &params, &a);
+            assert_eq!(cache.counts(), (2, 3), "a stays");
+            cache.rank_at(&map, &cands, &params, &b);
+            assert_eq!(cache.counts(), (2, 4), "b went");
+        }
     }
 }
