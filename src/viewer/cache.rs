@@ -112,12 +112,17 @@ mod tests {
     use crate::density::DensityMap;
     use crate::matching::CpuScorer;
 
-    #[test]
-    fn cached_rankings_equal_the_inner_scorer() {
+    /// An 8 x 8 map and 40 candidates of side 2.
+    fn fixture() -> (QuantisedMap, Candidates, ScoreParams) {
         let density: Vec<f32> = (0..64).map(|i| 0.1 + 0.8 * (i % 7) as f32 / 7.0).collect();
         let map = QuantisedMap::new(&DensityMap::new(8, 8, density));
         let cands = Candidates { k: 2, density: (0..40).map(|i| (i * 97 % 4096) as u16).collect() };
-        let params = ScoreParams::default();
+        (map, cands, ScoreParams::default())
+    }
+
+    #[test]
+    fn cached_rankings_equal_the_inner_scorer() {
+        let (map, cands, params) = fixture();
         let cache = CachingScorer::new(Box::new(CpuScorer));
         let first = cache.rank(&map, &cands, &params);
         let second = cache.rank(&map, &cands, &params);
@@ -130,10 +135,7 @@ mod tests {
     /// all of them) are ranked anew.
     #[test]
     fn rankings_of_some_superpixels_are_remembered_by_them() {
-        let density: Vec<f32> = (0..64).map(|i| 0.1 + 0.8 * (i % 7) as f32 / 7.0).collect();
-        let map = QuantisedMap::new(&DensityMap::new(8, 8, density));
-        let cands = Candidates { k: 2, density: (0..40).map(|i| (i * 97 % 4096) as u16).collect() };
-        let params = ScoreParams::default();
+        let (map, cands, params) = fixture();
         let cache = CachingScorer::new(Box::new(CpuScorer));
         let (a, b) = ([(0, 0), (3, 1)], [(1, 2)]);
         assert_eq!(cache.rank_at(&map, &cands, &params, &a), CpuScorer.rank_at(&map, &cands, &params, &a));
@@ -146,10 +148,7 @@ mod tests {
     /// Past its limits the cache drops the least recently used ranking, by count and by bytes.
     #[test]
     fn the_least_recently_used_ranking_goes_first() {
-        let density: Vec<f32> = (0..64).map(|i| 0.1 + 0.8 * (i % 7) as f32 / 7.0).collect();
-        let map = QuantisedMap::new(&DensityMap::new(8, 8, density));
-        let cands = Candidates { k: 2, density: (0..40).map(|i| (i * 97 % 4096) as u16).collect() };
-        let params = ScoreParams::default();
+        let (map, cands, params) = fixture();
         let [a, b, c] = [[(0, 0)], [(1, 1)], [(2, 2)]];
         let bytes = bytes_of(&CpuScorer.rank(&map, &cands, &params));
         for cache in [
