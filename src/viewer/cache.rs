@@ -32,6 +32,7 @@ struct Memo {
     misses: u64,
 }
 
+/// The bytes a ranking holds.
 fn bytes_of(r: &Ranking) -> usize {
     r.entries.len() * size_of::<(u32, u32)>()
 }
@@ -53,7 +54,7 @@ impl CachingScorer {
     }
 
     /// A cache of at most `rankings` rankings and `bytes` bytes of them.
-    pub fn with_limits(inner: Box<dyn Scorer>, rankings: usize, bytes: usize) -> Self {
+    fn with_limits(inner: Box<dyn Scorer>, rankings: usize, bytes: usize) -> Self {
         CachingScorer { inner, memo: Mutex::default(), limits: (rankings, bytes) }
     }
 
