@@ -255,26 +255,27 @@ impl Scorer for CpuScorer {
     }
 
     fn rank_at(&self, map: &QuantisedMap, cands: &Candidates, params: &ScoreParams, at: &[(usize, usize)]) -> Ranking {
-        let across = map.cols / cands.k.max(1);
-        let mut wanted = vec![false; across * (map.rows / cands.k.max(1))];
-        for &(i, j) in at {
-            wanted[j * across + i] = true;
-        }
-        rank_where(map, cands, params, Some(&wanted))
+        rank_where(map, cands, params, Some(at))
     }
 }
 
-/// [`CpuScorer`]'s ranking of every superpixel, or of those `wanted` (`j * across + i`) alone.
-fn rank_where(map: &QuantisedMap, cands: &Candidates, params: &ScoreParams, wanted: Option<&[bool]>) -> Ranking {
+/// [`CpuScorer`]'s ranking of every superpixel, or of the superpixels `at` (column, row) alone.
+fn rank_where(map: &QuantisedMap, cands: &Candidates, params: &ScoreParams, at: Option<&[(usize, usize)]>) -> Ranking {
     let k = cands.k;
     assert!((1..=MAX_K).contains(&k), "tile side {k} outside 1..={MAX_K}");
     let (across, down) = (map.cols / k, map.rows / k);
+    // Which superpixels to rank, at `j * across + i`.
+    let wanted: Option<Vec<bool>> = at.map(|at| {
+        let mut wanted = vec![false; across * down];
+        at.iter().for_each(|&(i, j)| wanted[j * across + i] = true);
+        wanted
+    });
     let keep = params.keep.max(1);
     let t = Transposed::new(cands);
     let mut entries = vec![(NONE, NONE); across * down * keep];
     if across > 0 {
         entries.par_chunks_mut(across * keep).enumerate().for_each(|(j, row)| {
-            let wanted = wanted.map(|w| &w[j * across..][..across]);
+            let wanted = wanted.as_ref().map(|w| &w[j * across..][..across]);
             if wanted.is_some_and(|w| !w.contains(&true)) {
                 return;
             }
