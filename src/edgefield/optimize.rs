@@ -9,8 +9,9 @@
 //! move is exact, so the error never increases; sweeps repeat until they stop paying.
 //!
 //! A strip's table reads each active cell's costs once per move; a cell that is inactive, like the
-//! neighbour its leaf touches, costs nothing wherever its fixed edges allow, and its chain step
-//! needs neither a table nor a cost lookup (most cells, once the larger tiles are placed).
+//! neighbour its leaf touches, costs nothing wherever its fixed edges allow, and a run of such
+//! cells is one chain step with neither a table nor a cost lookup (most cells, once the larger
+//! tiles are placed: the runs cross them).
 
 use rayon::prelude::*;
 
@@ -30,76 +31,71 @@ impl Default for OptimizeOptions {
     }
 }
 
-/// Columns whose chains one task solves together: each row of the block is read contiguously.
-const COLUMN_BLOCK: usize = 32;
-
-/// Exact minimisation of `lanes` independent chains of `len` cells over `len + 1` variables with
-/// `n` states each. Cell i of chain `lane` is `t.steps[i * lanes + lane]`: its cost given
-/// variable i = a and variable i + 1 = b (see [`Step`]). Writes variable i of chain `lane` to
-/// `out[i * lanes + lane]`. Ties go to the lowest state, so results are deterministic.
-fn solve_chains(len: usize, lanes: usize, n: usize, t: &StripTables, back: &mut Vec<u8>, out: &mut [u8]) {
+/// Exact minimisation of a chain of `t.steps.len()` cells over one more variable with `n` states:
+/// cell i costs `t` given variable i = a and variable i + 1 = b (see [`Step`]). Writes the
+/// variables to `out`. Ties go to the lowest state, so results are deterministic.
+fn solve_chain(n: usize, t: &StripTables, back: &mut Vec<u8>, out: &mut [u8]) {
+    let len = t.steps.len();
     back.clear();
-    back.resize(len * lanes * n, 0);
-    let mut dp = vec![[0f32; 8]; lanes];
-    for i in 0..len {
-        for (lane, d) in dp.iter_mut().enumerate() {
-            let cell = (i * lanes + lane) * n;
-            let bp = &mut back[cell..][..n];
-            let mut next = [f32::INFINITY; 8];
-            match t.steps[i * lanes + lane] {
-                Step::Table(at) => {
-                    let costs = &t.cost[at..][..n * n];
-                    for a in 0..n {
-                        for b in 0..n {
-                            let v = d[a] + costs[a * n + b];
-                            if v < next[b] {
-                                next[b] = v;
-                                bp[b] = a as u8;
-                            }
+    back.resize(len * n, 0);
+    let mut d = [0f32; 8];
+    for (i, step) in t.steps.iter().enumerate() {
+        let bp = &mut back[i * n..][..n];
+        let mut next = [f32::INFINITY; 8];
+        match *step {
+            Step::Table(at) => {
+                let costs = &t.cost[at..][..n * n];
+                for a in 0..n {
+                    for b in 0..n {
+                        let v = d[a] + costs[a * n + b];
+                        if v < next[b] {
+                            next[b] = v;
+                            bp[b] = a as u8;
                         }
-                    }
-                }
-                // What the table loop gives for costs of 0 on the allowed pairs and infinity
-                // elsewhere: the least allowed d[a] (the lowest a on ties) for each allowed b.
-                Step::Idle { from, to, .. } => {
-                    let (mut least, mut arg) = (f32::INFINITY, 0);
-                    for a in (0..n).filter(|&a| from & (1 << a) != 0) {
-                        if d[a] < least {
-                            (least, arg) = (d[a], a as u8);
-                        }
-                    }
-                    for b in (0..n).filter(|&b| to & (1 << b) != 0 && least < f32::INFINITY) {
-                        (next[b], bp[b]) = (least, arg);
                     }
                 }
             }
-            *d = next;
+            // What the table loop gives for costs of 0 on the allowed pairs and infinity
+            // elsewhere: the least allowed d[a] (the lowest a on ties) for each allowed b.
+            Step::Idle { from, to } => {
+                let (mut least, mut arg) = (f32::INFINITY, 0);
+                for a in (0..n).filter(|&a| from & (1 << a) != 0) {
+                    if d[a] < least {
+                        (least, arg) = (d[a], a as u8);
+                    }
+                }
+                for b in (0..n).filter(|&b| to & (1 << b) != 0 && least < f32::INFINITY) {
+                    (next[b], bp[b]) = (least, arg);
+                }
+            }
         }
+        d = next;
     }
-    for (lane, d) in dp.iter().enumerate() {
-        let mut s = (0..n).fold(0, |best, s| if d[s] < d[best] { s } else { best });
-        out[len * lanes + lane] = s as u8;
-        for i in (0..len).rev() {
-            s = back[(i * lanes + lane) * n + s] as usize;
-            out[i * lanes + lane] = s as u8;
-        }
+    let mut s = (0..n).fold(0, |best, s| if d[s] < d[best] { s } else { best });
+    out[len] = s as u8;
+    for i in (0..len).rev() {
+        s = back[i * n + s] as usize;
+        out[i] = s as u8;
     }
 }
 
-/// One cell of a strip's chain.
+/// One step of a strip's chain.
 #[derive(Clone, Copy)]
 enum Step {
-    /// Its tables start at this offset in [`StripTables::cost`] and [`StripTables::leaf`].
+    /// A cell whose tables start at this offset in [`StripTables::cost`] and [`StripTables::leaf`].
     Table(usize),
-    /// An inactive cell whose leaf neighbour is inactive too (or absent): the chain variables a,
-    /// b cost nothing when bit a of `from` and bit b of `to` are set (its fixed edges allow them),
-    /// infinity otherwise, and the leaf is `leaf` (the lowest colour its fixed edge allows).
-    Idle { from: u8, to: u8, leaf: u8 },
+    /// A run of idle cells (see [`Span::Idle`]) as one step from its first chain variable to the
+    /// one after its last cell: they cost nothing when bit a of `from` and bit b of `to` are set
+    /// (the colours the two edges allow), infinity otherwise. Inside the run every edge costs
+    /// nothing whatever its colour, and the run passes on the least allowed value unchanged, so
+    /// the exact solution of its cells one by one is this step, with every edge inside the run
+    /// at its lowest allowed colour (ties go to the lowest state).
+    Idle { from: u8, to: u8 },
 }
 
-/// Per-cell tables of a strip move: `cost[a * n + b]`, the cell's error for chain variables a, b
+/// Per-step tables of a strip move: `cost[a * n + b]`, the cell's error for chain variables a, b
 /// with its leaf edge at its best, plus the cost the leaf adds to the neighbour beyond it; and
-/// that best leaf colour in `leaf[a * n + b]`; idle cells without tables (see [`Step`]).
+/// that best leaf colour in `leaf[a * n + b]`; idle runs without tables (see [`Step`]).
 struct StripTables {
     cost: Vec<f32>,
     leaf: Vec<u8>,
@@ -107,25 +103,11 @@ struct StripTables {
 }
 
 impl StripTables {
-    fn new(cells: usize, n: usize) -> Self {
+    fn new(steps: usize, n: usize) -> Self {
         StripTables {
-            cost: Vec::with_capacity(cells * n * n),
-            leaf: Vec::with_capacity(cells * n * n),
-            steps: Vec::with_capacity(cells),
-        }
-    }
-
-    /// The best leaf colour of cell `i` (its index in [`Self::steps`]) for chain variables a, b.
-    fn leaf_of(&self, n: usize, i: usize, a: usize, b: usize) -> u8 {
-        match self.steps[i] {
-            Step::Table(at) => self.leaf[at + a * n + b],
-            Step::Idle { from, to, leaf } => {
-                if from & (1 << a) != 0 && to & (1 << b) != 0 {
-                    leaf
-                } else {
-                    0
-                }
-            }
+            cost: Vec::with_capacity(steps * n * n),
+            leaf: Vec::with_capacity(steps * n * n),
+            steps: Vec::with_capacity(steps),
         }
     }
 
@@ -145,21 +127,36 @@ impl StripTables {
             self.leaf.push(arg);
         }
     }
-
-    /// What [`Self::push`] would append for an inactive cell whose leaf neighbour is inactive too
-    /// (or absent), as a [`Step::Idle`], without a table: each colouring of its edges `dirs` (as
-    /// in [`CellAt::costs3`], the fourth at `value`) that its fixed edges allow costs nothing with
-    /// the leaf at its lowest allowed colour, every other is infinite. (The grid keeps the
-    /// constraints, so the neighbour allows just the leaf colours the shared edge does.)
-    fn push_idle<C: CellCost>(&mut self, cell: &CellAt<C>, dirs: [usize; 4], value: u8) {
-        let open = cell.colours(dirs[3]).contains(&(value as usize));
-        let mask = |d: usize| if open { cell.colours(d).fold(0u8, |m, x| m | 1 << x) } else { 0 };
-        let leaf = cell.colours(dirs[2]).start as u8;
-        self.steps.push(Step::Idle { from: mask(dirs[0]), to: mask(dirs[1]), leaf });
-    }
 }
 
-/// The error of a cell for each of its edge tuples (tuple index as in
+/// A strip's cells in chain order, as the strip move steps over them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Span {
+    /// A cell that is active, or whose leaf neighbour is: one table.
+    Cell(usize),
+    /// Cells `start..end`, each inactive with an inactive leaf neighbour (or none): they cost
+    /// nothing wherever their fixed edges allow, one step in all.
+    Idle(usize, usize),
+}
+
+/// The spans of a strip of `len` cells whose cell at `p` is idle when `idle(p)`.
+fn spans(len: usize, idle: impl Fn(usize) -> bool) -> Vec<Span> {
+    let mut out = Vec::new();
+    let mut p = 0;
+    while p < len {
+        if idle(p) {
+            let start = p;
+            while p < len && idle(p) {
+                p += 1;
+            }
+            out.push(Span::Idle(start, p));
+        } else {
+            out.push(Span::Cell(p));
+            p += 1;
+        }
+    }
+    out
+}
 /// the tile set's boundary classes); the tilers' objective is its sum over active cells.
 pub trait CellCost: Sync {
     fn cost(&self, c: usize, r: usize, tuple: usize) -> f32;
@@ -289,117 +286,156 @@ impl<C: CellCost> Costs<'_, C> {
 /// New edges of a strip move: (chain edges, leaf edges).
 type StripEdges = (Vec<u8>, Vec<u8>);
 
-/// Row strip move for row `r`: the vertical edges of the row (a chain) together with the south
-/// edges of its cells (each a leaf hanging off one chain cell, also seen by the cell below),
-/// minimised exactly given every other edge. Returns (new vertical edges, new south edges).
-fn row_strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, r: usize, back: &mut Vec<u8>) -> StripEdges {
-    let (cols, rows, n) = (g.cols, g.rows, k.n);
-    let mut t = StripTables::new(cols, n);
-    let (mut scratch, mut own) = (vec![0f32; n.pow(4)], vec![0f32; n.pow(3)]);
-    // West a, east b, south s; the north edge is the row above's.
-    let dirs = [3, 1, 2, 0];
-    for c in 0..cols {
-        let (cell, no) = (k.at(c, r), g.h[r * cols + c]);
-        let below_cell = (r + 1 < rows).then(|| k.at(c, r + 1));
-        if !cell.active && below_cell.as_ref().is_none_or(|b| !b.active) {
-            t.push_idle(&cell, dirs, no);
-            continue;
-        }
-        let mut below = [0f32; 8];
-        if let Some(b) = below_cell {
-            let vb = (r + 1) * (cols + 1) + c;
-            let (e, so, w) = (g.v[vb + 1], g.h[(r + 2) * cols + c], g.v[vb]);
-            (0..n).for_each(|s| below[s] = b.get(s as u8, e, so, w));
-        }
-        cell.costs3(dirs, no, &mut scratch, &mut own);
-        t.push(n, &below, &own);
-    }
-    let mut v = vec![0u8; cols + 1];
-    solve_chains(cols, 1, n, &t, back, &mut v);
-    let south = (0..cols).map(|c| t.leaf_of(n, c, v[c] as usize, v[c + 1] as usize)).collect();
-    (v, south)
+/// The line of cells of a strip move. Row r: its vertical edges form the chain (each cell sees
+/// its west and east edge), and the south edge of each cell is a leaf hanging off it, also seen
+/// by the cell below. Column c: its horizontal edges form the chain, the east edges are the
+/// leaves, also seen by the cell to the right.
+#[derive(Clone, Copy, Debug)]
+enum Line {
+    Row(usize),
+    Column(usize),
 }
 
-/// Column strip move for the columns `c0 + 2 * lane` (lane < lanes): the horizontal edges of each
-/// column (a chain) with the east edges of its cells (leaves, also seen by the cell to the right).
-/// Returns the new horizontal edges `[(rows + 1) x lanes]` and east edges `[rows x lanes]`.
-fn column_strips<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, c0: usize, lanes: usize, back: &mut Vec<u8>) -> StripEdges {
-    let (cols, rows, n) = (g.cols, g.rows, k.n);
-    let mut t = StripTables::new(rows * lanes, n);
+impl Line {
+    /// Cells along the line.
+    fn len(self, g: &EdgeGrid) -> usize {
+        match self {
+            Line::Row(_) => g.cols,
+            Line::Column(_) => g.rows,
+        }
+    }
+
+    /// The cell at position `p` along the line.
+    fn cell(self, p: usize) -> (usize, usize) {
+        match self {
+            Line::Row(r) => (p, r),
+            Line::Column(c) => (c, p),
+        }
+    }
+
+    /// The neighbour beyond the leaf edge of the cell at `p` (below, or to the right), if any.
+    fn beyond(self, g: &EdgeGrid, p: usize) -> Option<(usize, usize)> {
+        match self {
+            Line::Row(r) => (r + 1 < g.rows).then_some((p, r + 1)),
+            Line::Column(c) => (c + 1 < g.cols).then_some((c + 1, p)),
+        }
+    }
+
+    /// A cell's edges as the move sees them (0 north, 1 east, 2 south, 3 west): the chain edge
+    /// before it, the chain edge after it, its leaf, and the fourth, which the move holds.
+    fn dirs(self) -> [usize; 4] {
+        match self {
+            Line::Row(_) => [3, 1, 2, 0],
+            Line::Column(_) => [0, 2, 1, 3],
+        }
+    }
+}
+
+/// The strip move of `line`: its chain edges together with its leaf edges, minimised exactly
+/// given every other edge. Returns (new chain edges, `len + 1`; new leaf edges, `len`).
+fn strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, line: Line, back: &mut Vec<u8>) -> StripEdges {
+    let (len, n, dirs) = (line.len(g), k.n, line.dirs());
+    let at = |p: usize| {
+        let (c, r) = line.cell(p);
+        k.at(c, r)
+    };
+    let idle = |p: usize| !at(p).active && line.beyond(g, p).is_none_or(|(c, r)| !k.at(c, r).active);
+    let spans = spans(len, idle);
+    let mut t = StripTables::new(spans.len(), n);
     let (mut scratch, mut own) = (vec![0f32; n.pow(4)], vec![0f32; n.pow(3)]);
-    // North a, south b, east e; the west edge is the column to the left's.
-    let dirs = [0, 2, 1, 3];
-    for r in 0..rows {
-        for lane in 0..lanes {
-            let c = c0 + 2 * lane;
-            let vr = r * (cols + 1) + c;
-            let (cell, w) = (k.at(c, r), g.v[vr]);
-            let right_cell = (c + 1 < cols).then(|| k.at(c + 1, r));
-            if !cell.active && right_cell.as_ref().is_none_or(|x| !x.active) {
-                t.push_idle(&cell, dirs, w);
-                continue;
+    let mask = |cell: &CellAt<C>, d: usize| cell.colours(d).fold(0u8, |m, x| m | 1 << x);
+    for span in &spans {
+        match *span {
+            Span::Cell(p) => {
+                let cell = at(p);
+                let (c, r) = line.cell(p);
+                let mut beyond = [0f32; 8];
+                if let Some((bc, br)) = line.beyond(g, p) {
+                    // The neighbour's edges, the one it shares with this cell's leaf at s.
+                    let (neighbour, mut edges, shared) = (k.at(bc, br), g.tuple(bc, br), (dirs[2] + 2) % 4);
+                    for (s, b) in beyond.iter_mut().enumerate().take(n) {
+                        edges[shared] = s as u8;
+                        let [no, e, so, w] = edges;
+                        *b = neighbour.get(no, e, so, w);
+                    }
+                }
+                cell.costs3(dirs, g.tuple(c, r)[dirs[3]], &mut scratch, &mut own);
+                t.push(n, &beyond, &own);
             }
-            let mut right = [0f32; 8];
-            if let Some(x) = right_cell {
-                let (no, e, so) = (g.h[r * cols + c + 1], g.v[vr + 2], g.h[(r + 1) * cols + c + 1]);
-                (0..n).for_each(|s| right[s] = x.get(no, e, so, s as u8));
+            Span::Idle(start, end) => {
+                t.steps.push(Step::Idle { from: mask(&at(start), dirs[0]), to: mask(&at(end - 1), dirs[1]) })
             }
-            cell.costs3(dirs, w, &mut scratch, &mut own);
-            t.push(n, &right, &own);
         }
     }
-    let mut h = vec![0u8; (rows + 1) * lanes];
-    solve_chains(rows, lanes, n, &t, back, &mut h);
-    let mut east = vec![0u8; rows * lanes];
-    for r in 0..rows {
-        for lane in 0..lanes {
-            let (a, b) = (h[r * lanes + lane] as usize, h[(r + 1) * lanes + lane] as usize);
-            east[r * lanes + lane] = t.leaf_of(n, r * lanes + lane, a, b);
+    let mut vars = vec![0u8; spans.len() + 1];
+    solve_chain(n, &t, back, &mut vars);
+    let (mut chain, mut leaves) = (vec![0u8; len + 1], vec![0u8; len]);
+    chain[len] = vars[spans.len()];
+    let mut table = 0;
+    for (i, span) in spans.iter().enumerate() {
+        match *span {
+            Span::Cell(p) => {
+                chain[p] = vars[i];
+                leaves[p] = t.leaf[table + vars[i] as usize * n + vars[i + 1] as usize];
+                table += n * n;
+            }
+            Span::Idle(start, end) => {
+                chain[start] = vars[i];
+                for p in start..end {
+                    let cell = at(p);
+                    if p > start {
+                        chain[p] = cell.colours(dirs[0]).start as u8;
+                    }
+                    leaves[p] = cell.colours(dirs[2]).start as u8;
+                }
+            }
         }
     }
-    (h, east)
+    (chain, leaves)
+}
+
+/// Writes a strip move's edges into `g`.
+fn apply(g: &mut EdgeGrid, line: Line, (chain, leaves): StripEdges) {
+    let cols = g.cols;
+    match line {
+        Line::Row(r) => {
+            g.v[r * (cols + 1)..][..cols + 1].copy_from_slice(&chain);
+            g.h[(r + 1) * cols..][..cols].copy_from_slice(&leaves);
+        }
+        Line::Column(c) => {
+            for (r, x) in chain.into_iter().enumerate() {
+                g.h[r * cols + c] = x;
+            }
+            for (r, x) in leaves.into_iter().enumerate() {
+                g.v[r * (cols + 1) + c + 1] = x;
+            }
+        }
+    }
 }
 
 /// One sweep: row strips on even rows, then odd rows (strips two apart share no cost term, so
 /// each phase runs in parallel), then column strips likewise. Never increases the total error.
 fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid) {
     let (cols, rows) = (g.cols, g.rows);
-    for parity in 0..2 {
-        let strips: Vec<(usize, StripEdges)> = (parity..rows)
+    let rows_of = |parity| {
+        (parity..rows)
             .step_by(2)
             .filter(|&r| k.active_rows[r] || (r + 1 < rows && k.active_rows[r + 1]))
+            .map(Line::Row)
             .collect::<Vec<_>>()
-            .into_par_iter()
-            .map_init(Vec::new, |back, r| (r, row_strip(k, g, r, back)))
-            .collect();
-        for (r, (v, south)) in strips {
-            g.v[r * (cols + 1)..][..cols + 1].copy_from_slice(&v);
-            g.h[(r + 1) * cols..][..cols].copy_from_slice(&south);
-        }
-    }
-    for parity in 0..2 {
-        let span = 2 * COLUMN_BLOCK;
-        let blocks: Vec<(usize, usize, StripEdges)> = (0..cols.div_ceil(span))
-            .filter_map(|b| {
-                let c0 = b * span + parity;
-                let lanes = cols.saturating_sub(c0).div_ceil(2).min(COLUMN_BLOCK);
-                let active = (c0..(c0 + 2 * lanes).min(cols)).any(|c| k.active_cols[c]);
-                (c0 < cols && active).then_some((c0, lanes))
-            })
+    };
+    let columns_of = |parity| {
+        (parity..cols)
+            .step_by(2)
+            .filter(|&c| k.active_cols[c] || (c + 1 < cols && k.active_cols[c + 1]))
+            .map(Line::Column)
             .collect::<Vec<_>>()
-            .into_par_iter()
-            .map_init(Vec::new, |back, (c0, lanes)| (c0, lanes, column_strips(k, g, c0, lanes, back)))
-            .collect();
-        for (c0, lanes, (h, east)) in blocks {
-            for lane in 0..lanes {
-                let c = c0 + 2 * lane;
-                for r in 0..=rows {
-                    g.h[r * cols + c] = h[r * lanes + lane];
-                }
-                for r in 0..rows {
-                    g.v[r * (cols + 1) + c + 1] = east[r * lanes + lane];
-                }
-            }
+    };
+    for lines in [rows_of(0), rows_of(1), columns_of(0), columns_of(1)] {
+        let moves: Vec<(Line, StripEdges)> =
+            lines.into_par_iter().map_init(Vec::new, |back, line| (line, strip(k, g, line, back))).collect();
+        for (line, edges) in moves {
+            apply(g, line, edges);
         }
     }
 }
@@ -508,30 +544,22 @@ mod tests {
             let costs = Costs { cost: &table, n: N, constraints: Some(&k), active_rows: vec![true; rows], active_cols: vec![true; cols] };
             let mut back = Vec::new();
             for r in 0..rows {
-                let (v, south) = row_strip(&costs, &start, r, &mut back);
                 let mut g = start.clone();
-                g.v[r * (cols + 1)..][..cols + 1].copy_from_slice(&v);
-                g.h[(r + 1) * cols..][..cols].copy_from_slice(&south);
+                apply(&mut g, Line::Row(r), strip(&costs, &start, Line::Row(r), &mut back));
                 let touched: Vec<(usize, usize)> = (r..(r + 2).min(rows)).flat_map(|r| (0..cols).map(move |c| (c, r))).collect();
                 let slots: Vec<(bool, usize)> =
                     (0..=cols).map(|c| (false, r * (cols + 1) + c)).chain((0..cols).map(|c| (true, (r + 1) * cols + c))).collect();
                 let found: f32 = touched.iter().map(|&(c, r)| error(&table, &k, &g, c, r)).sum();
                 proptest::prop_assert_eq!(found, brute_force(&table, &k, &start, &slots, &touched), "row {}", r);
             }
-            for c0 in 0..2.min(cols) {
-                let lanes = (cols - c0).div_ceil(2);
-                let (h, east) = column_strips(&costs, &start, c0, lanes, &mut back);
-                for lane in 0..lanes {
-                    let c = c0 + 2 * lane;
-                    let mut g = start.clone();
-                    (0..=rows).for_each(|r| g.h[r * cols + c] = h[r * lanes + lane]);
-                    (0..rows).for_each(|r| g.v[r * (cols + 1) + c + 1] = east[r * lanes + lane]);
-                    let touched: Vec<(usize, usize)> = (c..(c + 2).min(cols)).flat_map(|c| (0..rows).map(move |r| (c, r))).collect();
-                    let slots: Vec<(bool, usize)> =
-                        (0..=rows).map(|r| (true, r * cols + c)).chain((0..rows).map(|r| (false, r * (cols + 1) + c + 1))).collect();
-                    let found: f32 = touched.iter().map(|&(c, r)| error(&table, &k, &g, c, r)).sum();
-                    proptest::prop_assert_eq!(found, brute_force(&table, &k, &start, &slots, &touched), "column {}", c);
-                }
+            for c in 0..cols {
+                let mut g = start.clone();
+                apply(&mut g, Line::Column(c), strip(&costs, &start, Line::Column(c), &mut back));
+                let touched: Vec<(usize, usize)> = (c..(c + 2).min(cols)).flat_map(|c| (0..rows).map(move |r| (c, r))).collect();
+                let slots: Vec<(bool, usize)> =
+                    (0..=rows).map(|r| (true, r * cols + c)).chain((0..rows).map(|r| (false, r * (cols + 1) + c + 1))).collect();
+                let found: f32 = touched.iter().map(|&(c, r)| error(&table, &k, &g, c, r)).sum();
+                proptest::prop_assert_eq!(found, brute_force(&table, &k, &start, &slots, &touched), "column {}", c);
             }
         }
     }
