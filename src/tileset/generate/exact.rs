@@ -38,11 +38,63 @@ struct Back {
     choice: Vec<u8>,
 }
 
+/// One cell's step of the path search (see [`search`]): its choices (east, south), each
+/// choice's successor offset within a group, and the cell's cost of each member and choice,
+/// `cost[(w * n + h) * choices + t]` for the member with north edge h and west edge w.
+struct CellStep {
+    choices: Vec<(usize, usize)>,
+    offsets: Vec<usize>,
+    cost: Vec<u32>,
+}
+
+/// The steps of the path searches over a k x k tile with `n` colours and sides `sides` (north,
+/// east, south, west), each cell costing `err[cell][tuple index]`: built once, for the several
+/// searches (thresholds) of one tile.
+pub(crate) struct Steps {
+    k: usize,
+    n: usize,
+    sides: [u8; 4],
+    cells: Vec<CellStep>,
+}
+
+impl Steps {
+    pub(crate) fn new(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> Self {
+        assert!(n * n <= 1 << TIE_BITS, "a group's places fit the key's tie bits (at most 16 colours)");
+        let (pow, _, _) = frontier(k, n, sides);
+        let [_, east, south, west] = sides.map(|c| c as usize);
+        let cells = err
+            .iter()
+            .enumerate()
+            .take(k * k)
+            .map(|(cell, cost_of)| {
+                let (i, j) = (cell / k, cell % k);
+                let last_col = j + 1 == k;
+                let mut choices = Vec::with_capacity(n * n);
+                for e in if last_col { east..east + 1 } else { 0..n } {
+                    for so in if i + 1 == k { south..south + 1 } else { 0..n } {
+                        choices.push((e, so));
+                    }
+                }
+                let offsets =
+                    choices.iter().map(|&(e, so)| so * pow[j] + if last_col { west } else { e } * pow[k]).collect();
+                let mut cost = Vec::with_capacity(n * n * choices.len());
+                for w in 0..n {
+                    for h in 0..n {
+                        cost.extend(choices.iter().map(|&(e, so)| cost_of[((h * n + e) * n + so) * n + w]));
+                    }
+                }
+                CellStep { choices, offsets, cost }
+            })
+            .collect();
+        Steps { k, n, sides, cells }
+    }
+}
+
 /// The path search over the frontier states (see the module docs) from the start to the end of
-/// a tile with `sides`: each cell's step costs `err[cell][tuple index]`, cells over `m` are
-/// unreachable, and `join(path, cell)` is the path's cost after the cell (their sum for a shortest
-/// path, their larger for a bottleneck path). Returns the end's cost (at least [`UNREACHED`] when
-/// no colouring fits) and, with `back`, records each state's best predecessor.
+/// the tile of `steps`: cells over `m` are unreachable, and `join(path, cell)` is the path's cost
+/// after the cell (their sum for a shortest path, their larger for a bottleneck path). Returns
+/// the end's cost (at least [`UNREACHED`] when no colouring fits) and, with `back`, records each
+/// state's best predecessor.
 ///
 /// A cell's step reads two digits of the state (the edge above it and the edge to its west) and
 /// writes two (its south and east edges); the others pass through. So the states are visited in
@@ -50,69 +102,42 @@ struct Back {
 /// (or fewer) successors, through one table of step costs per cell. A successor keeps the least
 /// key, cost and then the predecessor's place in the group ([`TIE_BITS`]): ties resolve to the
 /// lowest predecessor, as in a plain scan of the states, and the minimum needs no branch.
-fn search(
-    k: usize,
-    n: usize,
-    sides: [u8; 4],
-    err: &[Vec<u32>],
-    m: u32,
-    join: impl Fn(u64, u64) -> u64,
-    mut back: Option<&mut Back>,
-) -> u64 {
-    assert!(n * n <= 1 << TIE_BITS, "a group's places fit the key's tie bits (at most 16 colours)");
+fn search(steps: &Steps, m: u32, join: impl Fn(u64, u64) -> u64, mut back: Option<&mut Back>) -> u64 {
+    let (k, n) = (steps.k, steps.n);
     let states = n.pow(k as u32 + 1);
-    let (pow, start, end) = frontier(k, n, sides);
-    let [_, east, south, west] = sides.map(|c| c as usize);
+    let (pow, start, end) = frontier(k, n, steps.sides);
     let mut dp = vec![UNREACHED; states];
     let mut next = vec![UNREACHED; states];
     dp[start] = 0;
-    // The step's choices (east, south) and, per choice, its successor's offset within the group.
-    let mut choices: Vec<(usize, usize)> = Vec::with_capacity(n * n);
-    let mut offsets: Vec<usize> = Vec::with_capacity(n * n);
-    // Step costs, `step[(w * n + h) * choices + t]`: cell cost of north h, west w and choice t.
+    // The cell's step costs under the threshold.
     let mut step: Vec<u64> = Vec::with_capacity(n.pow(4));
     // One group's least key per choice.
     let mut best: Vec<u64> = Vec::new();
+    let mut members: Vec<usize> = Vec::with_capacity(n * n);
     let tie_mask = (1u64 << TIE_BITS) - 1;
-    for (cell, cost_of) in err.iter().enumerate().take(k * k) {
-        let (i, j) = (cell / k, cell % k);
-        let last_col = j + 1 == k;
-        choices.clear();
-        for e in if last_col { east..east + 1 } else { 0..n } {
-            for so in if i + 1 == k { south..south + 1 } else { 0..n } {
-                choices.push((e, so));
-            }
-        }
-        offsets.clear();
-        offsets.extend(choices.iter().map(|&(e, so)| so * pow[j] + if last_col { west } else { e } * pow[k]));
+    for (cell, CellStep { choices, offsets, cost }) in steps.cells.iter().enumerate() {
+        let j = cell % k;
         step.clear();
-        for w in 0..n {
-            for h in 0..n {
-                step.extend(choices.iter().map(|&(e, so)| {
-                    let c = cost_of[((h * n + e) * n + so) * n + w];
-                    if c > m { UNREACHED } else { c as u64 }
-                }));
-            }
-        }
+        step.extend(cost.iter().map(|&c| if c > m { UNREACHED } else { c as u64 }));
         let t_len = choices.len();
         best.resize(t_len, u64::MAX);
         next.fill(UNREACHED);
         // Groups: every state with digits j and k zero; its members add h pow[j] + w pow[k].
         let (below, above) = (pow[j], pow[j + 1]);
         let bases = (0..pow[k] / above).flat_map(|hi| (0..below).map(move |lo| hi * above + lo));
+        // A group's members, at `place = w n + h`: the state's offset from the group's base.
+        members.clear();
+        let (row_digit, west_digit) = (pow[j], pow[k]);
+        members.extend((0..n).flat_map(|w| (0..n).map(move |h| h * row_digit + w * west_digit)));
         for base in bases {
             best.fill(u64::MAX);
-            for w in 0..n {
-                for h in 0..n {
-                    let cost = dp[base + h * pow[j] + w * pow[k]];
-                    if cost >= UNREACHED {
-                        continue;
-                    }
-                    let place = (w * n + h) as u64;
-                    let row = &step[(w * n + h) * t_len..][..t_len];
-                    for (b, &r) in best.iter_mut().zip(row) {
-                        *b = (*b).min((join(cost, r) << TIE_BITS) | place);
-                    }
+            for (place, (&member, row)) in members.iter().zip(step.chunks_exact(t_len)).enumerate() {
+                let cost = dp[base + member];
+                if cost >= UNREACHED {
+                    continue;
+                }
+                for (b, &r) in best.iter_mut().zip(row) {
+                    *b = (*b).min((join(cost, r) << TIE_BITS) | place as u64);
                 }
             }
             for t in 0..t_len {
@@ -133,17 +158,17 @@ fn search(
     dp[end]
 }
 
-/// Least-sum colouring of a k x k tile with `n` colours and sides `sides` (north, east, south,
-/// west) with every cell cost `err[cell][tuple index]` at most `m`, or `None` when no colouring
-/// fits. Exact: a shortest path over the frontier states ([`search`]).
-pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
+/// Least-sum colouring of the tile of `steps` with every cell cost at most `m`, or `None` when
+/// no colouring fits. Exact: a shortest path over the frontier states ([`search`]).
+pub(crate) fn bounded_dp(steps: &Steps, m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
+    let (k, n) = (steps.k, steps.n);
     let states = n.pow(k as u32 + 1);
     let mut back = Back { place: vec![0u8; k * k * states], choice: vec![0u8; k * k * states] };
-    let total = search(k, n, sides, err, m, |path, cell| path + cell, Some(&mut back));
+    let total = search(steps, m, |path, cell| path + cell, Some(&mut back));
     if total >= UNREACHED {
         return None;
     }
-    let (pow, _, end) = frontier(k, n, sides);
+    let (pow, _, end) = frontier(k, n, steps.sides);
     let mut cells = vec![[0u8; 4]; k * k];
     let mut s = end;
     for cell in (0..k * k).rev() {
@@ -161,11 +186,11 @@ pub(crate) fn bounded_dp(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>], m
 }
 
 /// The least threshold under which [`bounded_dp`] finds a colouring: the least, over every
-/// colouring of a k x k tile with `n` colours and sides `sides`, of its largest cell cost
-/// `err[cell][tuple index]`. A bottleneck path over the same frontier states ([`search`], a step
-/// keeping the larger of the path's cost and the cell's instead of adding them).
-fn least_max(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> u32 {
-    let cost = search(k, n, sides, err, u32::MAX, u64::max, None);
+/// colouring of the tile of `steps`, of its largest cell cost. A bottleneck path over the same
+/// frontier states ([`search`], a step keeping the larger of the path's cost and the cell's
+/// instead of adding them).
+fn least_max(steps: &Steps) -> u32 {
+    let cost = search(steps, u32::MAX, u64::max, None);
     u32::try_from(cost).expect("every side tuple has a colouring")
 }
 
@@ -304,7 +329,8 @@ pub fn generate(p: &Problem) -> Vec<[u8; 4]> {
 fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     let tuples = p.n.pow(4);
     let err: Vec<Vec<u32>> = (0..p.k * p.k).map(|c| (0..tuples).map(|t| p.cell_error(c, t)).collect()).collect();
-    let (free_sum, free_cells) = bounded_dp(p.k, p.n, p.sides, &err, u32::MAX).expect("every side tuple has a tiling");
+    let steps = Steps::new(p.k, p.n, p.sides, &err);
+    let (free_sum, free_cells) = bounded_dp(&steps, u32::MAX).expect("every side tuple has a tiling");
     let max_of = |cells: &[[u8; 4]]| (0..cells.len()).map(|c| err[c][p.index(cells[c])]).max().unwrap_or(0);
     let mut best = avg_max(p, free_sum, max_of(&free_cells));
     // No threshold can win when even the bound below the smallest feasible one cannot (the
@@ -312,21 +338,17 @@ fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     if avg_max(p, free_sum, least_bound(p.k, p.n, p.sides, &err)) >= best {
         return vec![free_cells];
     }
-    // The smallest feasible threshold, a cell error: the thresholds are the cell errors from it up.
-    let least = least_max(p.k, p.n, p.sides, &err);
-    let mut thresholds: Vec<u32> = err.iter().flatten().copied().filter(|&m| m >= least).collect();
-    thresholds.sort_unstable();
-    thresholds.dedup();
+    // The thresholds are the cell errors from the smallest feasible one (itself a cell error) up;
+    // each next one is looked up when needed (the loop rarely takes more than two).
+    let mut threshold = Some(least_max(&steps));
     let mut found = vec![(best, free_cells)];
-    for &m in &thresholds {
-        if avg_max(p, free_sum, m) >= best {
-            break;
-        }
-        if let Some((sum, cells)) = bounded_dp(p.k, p.n, p.sides, &err, m) {
+    while let Some(m) = threshold.filter(|&m| avg_max(p, free_sum, m) < best) {
+        if let Some((sum, cells)) = bounded_dp(&steps, m) {
             let score = avg_max(p, sum, max_of(&cells));
             best = best.min(score);
             found.push((score, cells));
         }
+        threshold = err.iter().flatten().copied().filter(|&x| x > m).min();
     }
     found.sort_by_key(|f| f.0);
     found.into_iter().map(|f| f.1).collect()
@@ -386,7 +408,8 @@ mod tests {
                     (e.iter().all(|&x| x <= m)).then(|| e.iter().map(|&x| x as u64).sum::<u64>())
                 })
                 .min();
-            let found = bounded_dp(k, n, sides, &err, m);
+            let steps = Steps::new(k, n, sides, &err);
+            let found = bounded_dp(&steps, m);
             proptest::prop_assert_eq!(found.as_ref().map(|f| f.0), brute);
             // The bottleneck search: the least largest cell cost of any colouring, the threshold
             // from which on the bounded search finds one.
@@ -395,7 +418,7 @@ mod tests {
                 .map(|cells| cells.iter().enumerate().map(|(c, &t)| err[c][index(t)]).max().unwrap())
                 .min()
                 .unwrap();
-            proptest::prop_assert_eq!(least_max(k, n, sides, &err), least);
+            proptest::prop_assert_eq!(least_max(&steps), least);
             proptest::prop_assert!(least_bound(k, n, sides, &err) <= least);
             proptest::prop_assert_eq!(found.is_some(), m >= least);
             if let Some((sum, cells)) = found {

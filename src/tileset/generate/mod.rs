@@ -175,5 +175,5 @@ pub fn is_consistent(cells: &[[u8; 4]], k: usize, sides: [u8; 4]) -> bool {
 /// tuple index as [`crate::tileset::BoundaryClasses::index`]): exact, by the exact generator's
 /// dynamic programme over the cells. Any costs, e.g. a cell error summed over many patches.
 pub fn least_cost_colouring(k: usize, n: usize, sides: [u8; 4], cost: &[Vec<u32>]) -> Vec<[u8; 4]> {
-    exact::bounded_dp(k, n, sides, cost, u32::MAX).expect("every side tuple has a colouring").1
+    exact::bounded_dp(&exact::Steps::new(k, n, sides, cost), u32::MAX).expect("every side tuple has a colouring").1
 }
