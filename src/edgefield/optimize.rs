@@ -31,9 +31,10 @@ impl Default for OptimizeOptions {
     }
 }
 
-/// Exact minimisation of a chain of `t.steps.len()` cells over one more variable with `n` states:
-/// cell i costs `t` given variable i = a and variable i + 1 = b (see [`Step`]). Writes the
-/// variables to `out`. Ties go to the lowest state, so results are deterministic.
+/// Exact minimisation of a chain of steps (cells or idle runs, `t.steps`) over one more variable
+/// than steps, with `n` states each: step i costs what `t` gives for variable i = a and variable
+/// i + 1 = b (see [`Step`]). Writes the variables to `out`. Ties go to the lowest state, so
+/// results are deterministic.
 fn solve_chain(n: usize, t: &StripTables, back: &mut Vec<u8>, out: &mut [u8]) {
     let len = t.steps.len();
     back.clear();
@@ -130,12 +131,13 @@ impl StripTables {
 }
 
 /// A strip's cells in chain order, as the strip move steps over them.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy)]
 enum Span {
     /// A cell that is active, or whose leaf neighbour is: one table.
     Cell(usize),
     /// Cells `start..end`, each inactive with an inactive leaf neighbour (or none): they cost
-    /// nothing wherever their fixed edges allow, one step in all.
+    /// nothing wherever their fixed edges allow, one step in all. (The grid keeps the
+    /// constraints, so the edges the move holds fit them.)
     Idle(usize, usize),
 }
 
@@ -157,6 +159,8 @@ fn spans(len: usize, idle: impl Fn(usize) -> bool) -> Vec<Span> {
     }
     out
 }
+
+/// The error of a cell for each of its edge tuples (tuple index as in
 /// the tile set's boundary classes); the tilers' objective is its sum over active cells.
 pub trait CellCost: Sync {
     fn cost(&self, c: usize, r: usize, tuple: usize) -> f32;
@@ -290,7 +294,7 @@ type StripEdges = (Vec<u8>, Vec<u8>);
 /// its west and east edge), and the south edge of each cell is a leaf hanging off it, also seen
 /// by the cell below. Column c: its horizontal edges form the chain, the east edges are the
 /// leaves, also seen by the cell to the right.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 enum Line {
     Row(usize),
     Column(usize),

@@ -115,10 +115,10 @@ fn search(steps: &Steps, m: u32, join: impl Fn(u64, u64) -> u64, mut back: Optio
     let mut best: Vec<u64> = Vec::new();
     let mut members: Vec<usize> = Vec::with_capacity(n * n);
     let tie_mask = (1u64 << TIE_BITS) - 1;
-    for (cell, CellStep { choices, offsets, cost }) in steps.cells.iter().enumerate() {
+    for (cell, CellStep { choices, offsets, cost: costs }) in steps.cells.iter().enumerate() {
         let j = cell % k;
         step.clear();
-        step.extend(cost.iter().map(|&c| if c > m { UNREACHED } else { c as u64 }));
+        step.extend(costs.iter().map(|&c| if c > m { UNREACHED } else { c as u64 }));
         let t_len = choices.len();
         best.resize(t_len, u64::MAX);
         next.fill(UNREACHED);
