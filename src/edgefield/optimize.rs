@@ -262,11 +262,14 @@ impl<C: CellCost> CellAt<'_, C> {
 impl<C: CellCost> Costs<'_, C> {
     #[inline]
     fn at(&self, c: usize, r: usize) -> CellAt<'_, C> {
-        let (fixed, active) = match self.constraints {
-            Some(k) => (k.fixed.tuple(c, r), k.active[r * k.fixed.cols + c]),
-            None => ([FREE; 4], true),
-        };
-        CellAt { cost: self.cost, n: self.n, c, r, fixed, active }
+        let fixed = self.constraints.map_or([FREE; 4], |k| k.fixed.tuple(c, r));
+        CellAt { cost: self.cost, n: self.n, c, r, fixed, active: self.active(c, r) }
+    }
+
+    /// Whether cell (c, r) is active (costs its error).
+    #[inline]
+    fn active(&self, c: usize, r: usize) -> bool {
+        self.constraints.is_none_or(|k| k.active[r * k.fixed.cols + c])
     }
 
     /// The objective: the sum of the active cells' errors.
@@ -343,7 +346,10 @@ fn strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, line: Line, back: &mut Vec<u8>
         let (c, r) = line.cell(p);
         k.at(c, r)
     };
-    let idle = |p: usize| !at(p).active && line.beyond(g, p).is_none_or(|(c, r)| !k.at(c, r).active);
+    let idle = |p: usize| {
+        let (c, r) = line.cell(p);
+        !k.active(c, r) && line.beyond(g, p).is_none_or(|(c, r)| !k.active(c, r))
+    };
     let spans = spans(len, idle);
     let mut t = StripTables::new(spans.len(), n);
     let (mut scratch, mut own) = (vec![0f32; n.pow(4)], vec![0f32; n.pow(3)]);
