@@ -18,19 +18,14 @@ struct Entry {
     folder: bool,
 }
 
-/// The dialog's state: shown or not, the folder listed and its rows.
+/// The dialog's state: shown or not, the folder listed and its rows (hidden and empty at first).
+#[derive(Default)]
 pub struct Browser {
     pub shown: bool,
     dir: PathBuf,
     entries: Vec<Entry>,
     /// Why the folder could not be listed.
     error: Option<String>,
-}
-
-impl Default for Browser {
-    fn default() -> Self {
-        Browser { shown: false, dir: PathBuf::new(), entries: Vec::new(), error: None }
-    }
 }
 
 impl Browser {
