@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 
 use eframe::egui_wgpu::{RenderState, RendererOptions};
+use egui::Color32;
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::wgpu::{WgpuTestRenderer, create_render_state, default_wgpu_setup};
@@ -44,6 +45,10 @@ fn main() -> ExitCode {
         (
             "the_window_renderer_draws_what_the_snapshot_renderer_draws",
             the_window_renderer_draws_what_the_snapshot_renderer_draws,
+        ),
+        (
+            "a_window_cleared_to_the_panel_colour_shows_the_same_frame",
+            a_window_cleared_to_the_panel_colour_shows_the_same_frame,
         ),
         ("every_view_shows_the_true_tone_at_every_zoom", every_view_shows_the_true_tone_at_every_zoom),
         ("the_view_fits_until_the_user_zooms_and_keys_zoom", the_view_fits_until_the_user_zooms_and_keys_zoom),
@@ -343,6 +348,60 @@ fn the_window_renderer_draws_what_the_snapshot_renderer_draws(_: &Arc<GpuContext
     // The frame is drawn: the halftone's black and white are both on screen.
     let greys: std::collections::HashSet<u8> = window.pixels().map(|p| p[0]).collect();
     assert!(greys.contains(&0) && greys.contains(&255), "{} grey levels", greys.len());
+}
+
+/// A viewer that leaves the panels' backgrounds to the window's clear colour (as `wangfab view`
+/// does) shows, once its frame is laid over that colour, the frame of one that paints them.
+/// egui blends premultiplied colours, so a frame drawn over a clear colour K is its pixel c drawn
+/// over nothing plus (1 - its alpha) x K. The harness clears to nothing but lays a panel frame
+/// under the viewer; it is made transparent here, the viewer's own panel colour kept, and both
+/// frames are laid over K as the window lays them.
+fn a_window_cleared_to_the_panel_colour_shows_the_same_frame(_: &Arc<GpuContext>) {
+    let frame = |cleared: bool| {
+        let window = window();
+        let mut v = Viewer::new(ViewerOptions {
+            path: Some(SAMPLE.into()),
+            params: Params { cols: 48, ..Params::default() },
+            cleared,
+            ..on(&window)
+        });
+        v.wait_for_tiling();
+        v.wait_for_sweep();
+        let fill = std::rc::Rc::new(std::cell::Cell::new(Color32::TRANSPARENT));
+        let inner = fill.clone();
+        let mut h = Harness::builder()
+            .with_size([1100.0, 720.0])
+            .renderer(WgpuTestRenderer::from_render_state(window))
+            .build_ui_state(
+                move |ui, v: &mut Viewer| {
+                    ui.visuals_mut().panel_fill = inner.get();
+                    v.ui(ui)
+                },
+                v,
+            );
+        let visuals = h.ctx.global_style().visuals.clone();
+        fill.set(visuals.panel_fill);
+        h.ctx.all_styles_mut(|s| s.visuals.panel_fill = Color32::TRANSPARENT);
+        h.run();
+        let clear = eframe::App::clear_color(h.state(), &visuals);
+        (h.render().expect("a frame"), clear.map(|c| c * 255.0))
+    };
+    let ((painted, _), (cleared, clear)) = (frame(false), frame(true));
+    let over = |p: &image::Rgba<u8>| -> [u8; 3] {
+        let a = p[3] as f32 / 255.0;
+        [0, 1, 2].map(|c| (p[c] as f32 + (1.0 - a) * clear[c]).round().min(255.0) as u8)
+    };
+    let total = (painted.width() * painted.height()) as usize;
+    // The cleared frame leaves the panels to the clear colour: a good part of the window.
+    let bare = painted.pixels().zip(cleared.pixels()).filter(|(a, b)| a[3] == 255 && b[3] == 0).count();
+    assert!(bare * 5 > total, "{bare} of {total} pixels left to the clear colour");
+    // Both as the window shows them, over its clear colour.
+    let far = painted
+        .pixels()
+        .zip(cleared.pixels())
+        .filter(|(a, b)| (0..3).any(|c| over(a)[c].abs_diff(over(b)[c]) > 2))
+        .count();
+    assert!(far * 1000 < total, "{far} of {total} pixels differ by more than 2 levels");
 }
 
 /// The mean light of the screen pixels over the grid in `pane` against the light of the cells

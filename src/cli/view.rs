@@ -32,7 +32,7 @@ pub fn run(args: ViewArgs) -> anyhow::Result<ExitCode> {
         log_timing: args.log_timing,
         params: Params { cols: args.cols, psi: args.psi, ..Params::default() },
         recent: Recent::default_file(),
-        gpu: None,
+        ..Default::default()
     };
     wangfab::viewer::run(options).map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))?;
     Ok(ExitCode::SUCCESS)

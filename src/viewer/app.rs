@@ -36,6 +36,12 @@ pub struct ViewerOptions {
     /// The window's wgpu device, on which the GPU choice runs the compute kernels too (None: a
     /// device of their own is opened when the GPU is chosen).
     pub gpu: Option<Arc<GpuContext>>,
+    /// The window is cleared to the panel colour before each frame (as `wangfab view`'s
+    /// eframe window is, see [`eframe::App::clear_color`]), so the panels paint no background
+    /// of their own: under lavapipe every layer over a pixel is shaded again on the CPU, and
+    /// the panels' backgrounds were a third of each frame's pixels. Off, as for a host that
+    /// draws the viewer into a window of its own, every panel paints its background.
+    pub cleared: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -98,6 +104,8 @@ pub struct Viewer {
     export_dir: String,
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
     log_timing: bool,
+    /// See [`ViewerOptions::cleared`].
+    cleared: bool,
     frames: u64,
     last_frame: Option<Instant>,
     /// `--log-timing` lines of results the last frame drew, printed once it is presented: whether
@@ -141,6 +149,7 @@ impl Viewer {
             export_dir: "out".into(),
             screenshot: Arc::default(),
             log_timing: options.log_timing,
+            cleared: options.cleared,
             frames: 0,
             last_frame: None,
             drawn: Vec::new(),
@@ -324,30 +333,40 @@ impl Viewer {
         }
         self.save_screenshot();
 
-        let top = egui::Panel::top("files").show(ui, |ui| self.top_bar(ui)).response.rect.height();
+        // The panels' frame, without its fill where the window is cleared to it.
+        let bar = egui::Frame::side_top_panel(ui.style());
+        let bar = if self.cleared { bar.fill(Color32::TRANSPARENT) } else { bar };
+        let top = egui::Panel::top("files").frame(bar).show(ui, |ui| self.top_bar(ui)).response.rect.height();
         if self.top_height != Some(top) {
             // The bar wrapped onto another number of lines: lay the frame out again at once, not
             // at the next mouse move.
             self.top_height = Some(top);
             ctx.request_discard("the top bar changed height");
         }
-        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::bottom("status").frame(bar).show(ui, |ui| self.status_bar(ui));
         // A third of the window, 200 to 360 points; collapsible (the Panel button, or drag it shut).
         let width = (0.32 * ui.available_width()).clamp(200.0, 360.0);
         let mut open = self.panel_open;
-        egui::Panel::left("controls").resizable(true).default_size(width).min_size(180.0).show_collapsible(
+        egui::Panel::left("controls").frame(bar).resizable(true).default_size(width).min_size(180.0).show_collapsible(
             ui,
             &mut open,
             |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| match self.mode {
-                    Mode::Halftone => self.controls(ui),
-                    Mode::Brick => self.brick.panel(ui),
+                // The scroll area fades its ends into the background its frames declare: the
+                // panel colour, painted or cleared to.
+                let fill = egui::Frame::NONE.fill(ui.visuals().panel_fill);
+                let below = egui::UiStackInfo::new(egui::UiKind::Frame).with_frame(fill);
+                ui.scope_builder(egui::UiBuilder::new().ui_stack_info(below), |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| match self.mode {
+                        Mode::Halftone => self.controls(ui),
+                        Mode::Brick => self.brick.panel(ui),
+                    });
                 });
             },
         );
         self.panel_open = open;
-        // The panel's background only where the canvas leaves it showing: each layer over a pixel
-        // is shaded again, on the CPU under lavapipe.
+        // The panel's background only where the canvas leaves it showing (and none where the
+        // window is cleared to it): each layer over a pixel is shaded again, on the CPU under
+        // lavapipe.
         let panel = ui.available_rect_before_wrap();
         let background = ui.painter().add(egui::Shape::Noop);
         let frame = egui::Frame::central_panel(ui.style()).fill(Color32::TRANSPARENT);
@@ -361,9 +380,11 @@ impl Viewer {
                 }
             })
             .inner;
-        let fill = ui.visuals().panel_fill;
-        let painted = painted.map(|r| whole_pixels(r, ui.pixels_per_point()));
-        ui.painter().set(background, fill_around(panel, painted.as_slice(), fill));
+        if !self.cleared {
+            let fill = ui.visuals().panel_fill;
+            let painted = painted.map(|r| whole_pixels(r, ui.pixels_per_point()));
+            ui.painter().set(background, fill_around(panel, painted.as_slice(), fill));
+        }
 
         self.log_frame(&ctx, start);
     }
@@ -797,6 +818,12 @@ impl Viewer {
 }
 
 impl eframe::App for Viewer {
+    /// The panel colour, so that a viewer made [`ViewerOptions::cleared`] paints no panel
+    /// background.
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
         Viewer::ui(self, ui);
     }

@@ -46,7 +46,8 @@ pub fn run(options: ViewerOptions) -> Result<(), eframe::Error> {
                 .wgpu_render_state
                 .as_ref()
                 .map(|rs| Arc::new(GpuContext::new(rs.device.clone(), rs.queue.clone(), rs.adapter.get_info())));
-            Ok(Box::new(Viewer::new(ViewerOptions { gpu, ..options })))
+            // The window is cleared to the panel colour (see `Viewer`'s `clear_color`).
+            Ok(Box::new(Viewer::new(ViewerOptions { gpu, cleared: true, ..options })))
         }),
     )
 }
