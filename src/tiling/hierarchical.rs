@@ -129,15 +129,16 @@ impl Partial {
         Partial { cols, rows, covered: vec![false; cells], fixed, density: vec![0.0; cells], placements: Vec::new() }
     }
 
-    /// The unit-edge slots along each side of the k x k square at (x, y): north, east, south, west.
-    fn side_slots(&self, x: usize, y: usize, k: usize) -> [Vec<(bool, usize)>; 4] {
+    /// Unit edge `j` (0..k) along side `d` (north, east, south, west) of the k x k square at
+    /// (x, y): whether it is horizontal, and its index.
+    fn side_slot(&self, x: usize, y: usize, k: usize, d: usize, j: usize) -> (bool, usize) {
         let (cols, vc) = (self.cols, self.cols + 1);
-        [
-            (0..k).map(|j| (true, y * cols + x + j)).collect(),
-            (0..k).map(|i| (false, (y + i) * vc + x + k)).collect(),
-            (0..k).map(|j| (true, (y + k) * cols + x + j)).collect(),
-            (0..k).map(|i| (false, (y + i) * vc + x)).collect(),
-        ]
+        match d {
+            0 => (true, y * cols + x + j),
+            1 => (false, (y + j) * vc + x + k),
+            2 => (true, (y + k) * cols + x + j),
+            _ => (false, (y + j) * vc + x),
+        }
     }
 
     fn edge(&mut self, (horizontal, i): (bool, usize)) -> &mut u8 {
@@ -145,17 +146,21 @@ impl Partial {
     }
 
     /// Whether side colours `sides` fit the fixed edges around the square at (x, y).
-    fn fits(&mut self, x: usize, y: usize, k: usize, sides: [u8; 4]) -> bool {
-        let slots = self.side_slots(x, y, k);
-        (0..4).all(|d| slots[d].iter().all(|&s| matches!(*self.edge(s), e if e == FREE || e == sides[d])))
+    fn fits(&self, x: usize, y: usize, k: usize, sides: [u8; 4]) -> bool {
+        (0..4).all(|d| {
+            (0..k).all(|j| {
+                let (horizontal, i) = self.side_slot(x, y, k, d, j);
+                let e = if horizontal { self.fixed.h[i] } else { self.fixed.v[i] };
+                e == FREE || e == sides[d]
+            })
+        })
     }
 
     /// Places a tile with these sides and (rotated) cell densities.
     fn place(&mut self, x: usize, y: usize, k: usize, sides: [u8; 4], density: &[f64], p: Placement) {
-        let slots = self.side_slots(x, y, k);
-        for d in 0..4 {
-            for &s in &slots[d] {
-                *self.edge(s) = sides[d];
+        for (d, &side) in sides.iter().enumerate() {
+            for j in 0..k {
+                *self.edge(self.side_slot(x, y, k, d, j)) = side;
             }
         }
         for i in 0..k {
