@@ -401,7 +401,8 @@ fn a_window_cleared_to_the_panel_colour_shows_the_same_frame(_: &Arc<GpuContext>
         .zip(cleared.pixels())
         .filter(|(a, b)| (0..3).any(|c| over(a)[c].abs_diff(over(b)[c]) > 2))
         .count();
-    assert!(far * 1000 < total, "{far} of {total} pixels differ by more than 2 levels");
+    // The two tilings' stage times are printed in the panel, and differ: about 100 pixels of text.
+    assert!(far * 1000 < 3 * total, "{far} of {total} pixels differ by more than 2 levels");
 }
 
 /// The mean light of the screen pixels over the grid in `pane` against the light of the cells
