@@ -39,28 +39,33 @@ struct Back {
 }
 
 /// One cell's step of the path search (see [`search`]): its choices (east, south), each
-/// choice's successor offset within a group, and the cell's cost of each member and choice,
-/// `cost[(w * n + h) * choices + t]` for the member with north edge h and west edge w.
+/// choice's successor offset within a group, each group member's offset from the group's base
+/// (at `place = w n + h`, for the member with north edge h and west edge w), and the cell's cost
+/// of each member and choice, `cost[place * choices + t]`.
 struct CellStep {
     choices: Vec<(usize, usize)>,
     offsets: Vec<usize>,
+    members: Vec<usize>,
     cost: Vec<u32>,
 }
 
 /// The steps of the path searches over a k x k tile with `n` colours and sides `sides` (north,
 /// east, south, west), each cell costing `err[cell][tuple index]`: built once, for the several
-/// searches (thresholds) of one tile.
+/// searches (thresholds) of one tile, with the frontier's digit weights, start and end state
+/// (see [`frontier`]).
 pub(crate) struct Steps {
     k: usize,
     n: usize,
-    sides: [u8; 4],
+    pow: Vec<usize>,
+    start: usize,
+    end: usize,
     cells: Vec<CellStep>,
 }
 
 impl Steps {
     pub(crate) fn new(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> Self {
         assert!(n * n <= 1 << TIE_BITS, "a group's places fit the key's tie bits (at most 16 colours)");
-        let (pow, _, _) = frontier(k, n, sides);
+        let (pow, start, end) = frontier(k, n, sides);
         let [_, east, south, west] = sides.map(|c| c as usize);
         let cells = err
             .iter()
@@ -77,16 +82,18 @@ impl Steps {
                 }
                 let offsets =
                     choices.iter().map(|&(e, so)| so * pow[j] + if last_col { west } else { e } * pow[k]).collect();
+                let (row_digit, west_digit) = (pow[j], pow[k]);
+                let members = (0..n).flat_map(|w| (0..n).map(move |h| h * row_digit + w * west_digit)).collect();
                 let mut cost = Vec::with_capacity(n * n * choices.len());
                 for w in 0..n {
                     for h in 0..n {
                         cost.extend(choices.iter().map(|&(e, so)| cost_of[((h * n + e) * n + so) * n + w]));
                     }
                 }
-                CellStep { choices, offsets, cost }
+                CellStep { choices, offsets, members, cost }
             })
             .collect();
-        Steps { k, n, sides, cells }
+        Steps { k, n, pow, start, end, cells }
     }
 }
 
@@ -103,19 +110,17 @@ impl Steps {
 /// key, cost and then the predecessor's place in the group ([`TIE_BITS`]): ties resolve to the
 /// lowest predecessor, as in a plain scan of the states, and the minimum needs no branch.
 fn search(steps: &Steps, m: u32, join: impl Fn(u64, u64) -> u64, mut back: Option<&mut Back>) -> u64 {
-    let (k, n) = (steps.k, steps.n);
+    let (k, n, pow) = (steps.k, steps.n, &steps.pow);
     let states = n.pow(k as u32 + 1);
-    let (pow, start, end) = frontier(k, n, steps.sides);
     let mut dp = vec![UNREACHED; states];
     let mut next = vec![UNREACHED; states];
-    dp[start] = 0;
+    dp[steps.start] = 0;
     // The cell's step costs under the threshold.
     let mut step: Vec<u64> = Vec::with_capacity(n.pow(4));
     // One group's least key per choice.
     let mut best: Vec<u64> = Vec::new();
-    let mut members: Vec<usize> = Vec::with_capacity(n * n);
     let tie_mask = (1u64 << TIE_BITS) - 1;
-    for (cell, CellStep { choices, offsets, cost: costs }) in steps.cells.iter().enumerate() {
+    for (cell, CellStep { choices, offsets, members, cost: costs }) in steps.cells.iter().enumerate() {
         let j = cell % k;
         step.clear();
         step.extend(costs.iter().map(|&c| if c > m { UNREACHED } else { c as u64 }));
@@ -125,10 +130,6 @@ fn search(steps: &Steps, m: u32, join: impl Fn(u64, u64) -> u64, mut back: Optio
         // Groups: every state with digits j and k zero; its members add h pow[j] + w pow[k].
         let (below, above) = (pow[j], pow[j + 1]);
         let bases = (0..pow[k] / above).flat_map(|hi| (0..below).map(move |lo| hi * above + lo));
-        // A group's members, at `place = w n + h`: the state's offset from the group's base.
-        members.clear();
-        let (row_digit, west_digit) = (pow[j], pow[k]);
-        members.extend((0..n).flat_map(|w| (0..n).map(move |h| h * row_digit + w * west_digit)));
         for base in bases {
             best.fill(u64::MAX);
             for (place, (&member, row)) in members.iter().zip(step.chunks_exact(t_len)).enumerate() {
@@ -155,22 +156,21 @@ fn search(steps: &Steps, m: u32, join: impl Fn(u64, u64) -> u64, mut back: Optio
         }
         std::mem::swap(&mut dp, &mut next);
     }
-    dp[end]
+    dp[steps.end]
 }
 
 /// Least-sum colouring of the tile of `steps` with every cell cost at most `m`, or `None` when
 /// no colouring fits. Exact: a shortest path over the frontier states ([`search`]).
 pub(crate) fn bounded_dp(steps: &Steps, m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
-    let (k, n) = (steps.k, steps.n);
+    let (k, n, pow) = (steps.k, steps.n, &steps.pow);
     let states = n.pow(k as u32 + 1);
     let mut back = Back { place: vec![0u8; k * k * states], choice: vec![0u8; k * k * states] };
     let total = search(steps, m, |path, cell| path + cell, Some(&mut back));
     if total >= UNREACHED {
         return None;
     }
-    let (pow, _, end) = frontier(k, n, steps.sides);
     let mut cells = vec![[0u8; 4]; k * k];
-    let mut s = end;
+    let mut s = steps.end;
     for cell in (0..k * k).rev() {
         let j = cell % k;
         let (place, choice) = (back.place[cell * states + s] as usize, back.choice[cell * states + s] as usize);
