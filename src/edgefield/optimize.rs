@@ -426,24 +426,24 @@ fn apply(g: &mut EdgeGrid, line: Line, (chain, leaves): StripEdges) {
 /// One sweep: row strips on even rows, then odd rows (strips two apart share no cost term, so
 /// each phase runs in parallel), then column strips likewise. Never increases the total error.
 fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid) {
-    let (cols, rows) = (g.cols, g.rows);
-    let rows_of = |parity| {
-        (parity..rows)
+    // The lines of one parity that a move can change: the line or the one after it (its leaves'
+    // neighbours) has an active cell.
+    let lines = |active: &[bool], line: fn(usize) -> Line, parity: usize| {
+        (parity..active.len())
             .step_by(2)
-            .filter(|&r| k.active_rows[r] || (r + 1 < rows && k.active_rows[r + 1]))
-            .map(Line::Row)
+            .filter(|&i| active[i] || active.get(i + 1).is_some_and(|&a| a))
+            .map(line)
             .collect::<Vec<_>>()
     };
-    let columns_of = |parity| {
-        (parity..cols)
-            .step_by(2)
-            .filter(|&c| k.active_cols[c] || (c + 1 < cols && k.active_cols[c + 1]))
-            .map(Line::Column)
-            .collect::<Vec<_>>()
-    };
-    for lines in [rows_of(0), rows_of(1), columns_of(0), columns_of(1)] {
+    let (rows, cols) = (&k.active_rows, &k.active_cols);
+    for phase in [
+        lines(rows, Line::Row, 0),
+        lines(rows, Line::Row, 1),
+        lines(cols, Line::Column, 0),
+        lines(cols, Line::Column, 1),
+    ] {
         let moves: Vec<(Line, StripEdges)> =
-            lines.into_par_iter().map_init(Vec::new, |back, line| (line, strip(k, g, line, back))).collect();
+            phase.into_par_iter().map_init(Vec::new, |back, line| (line, strip(k, g, line, back))).collect();
         for (line, edges) in moves {
             apply(g, line, edges);
         }
