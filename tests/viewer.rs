@@ -83,9 +83,14 @@ fn on(window: &RenderState) -> ViewerOptions {
     ViewerOptions { gpu: Some(Arc::new(gpu)), ..Default::default() }
 }
 
-/// The viewer on the sample at `cols` columns, its tiling done.
+/// The viewer on the sample with `params`, its tiling done.
 fn viewer_with(window: &RenderState, params: Params) -> Viewer {
-    let mut v = Viewer::new(ViewerOptions { path: Some(SAMPLE.into()), params, ..on(window) });
+    sample_viewer(ViewerOptions { params, ..on(window) })
+}
+
+/// The viewer with `options` on the sample, its tiling and psi sweep done.
+fn sample_viewer(options: ViewerOptions) -> Viewer {
+    let mut v = Viewer::new(ViewerOptions { path: Some(SAMPLE.into()), ..options });
     v.wait_for_tiling();
     v.wait_for_sweep();
     v
@@ -359,14 +364,8 @@ fn the_window_renderer_draws_what_the_snapshot_renderer_draws(_: &Arc<GpuContext
 fn a_window_cleared_to_the_panel_colour_shows_the_same_frame(_: &Arc<GpuContext>) {
     let frame = |cleared: bool| {
         let window = window();
-        let mut v = Viewer::new(ViewerOptions {
-            path: Some(SAMPLE.into()),
-            params: Params { cols: 48, ..Params::default() },
-            cleared,
-            ..on(&window)
-        });
-        v.wait_for_tiling();
-        v.wait_for_sweep();
+        let v =
+            sample_viewer(ViewerOptions { params: Params { cols: 48, ..Params::default() }, cleared, ..on(&window) });
         let fill = std::rc::Rc::new(std::cell::Cell::new(Color32::TRANSPARENT));
         let inner = fill.clone();
         let mut h = Harness::builder()
