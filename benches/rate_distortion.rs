@@ -41,6 +41,7 @@ fn block(c: &mut Criterion) {
         b,
         lambda: 0.05,
         cell: &cell,
+        counted: &[true; 16],
         unary: &unary,
         quad: [Some(&pieces[0]), Some(&pieces[1]), Some(&pieces[2]), Some(&pieces[3])],
         whole: Some(&pieces[4]),

@@ -32,9 +32,11 @@ pub struct BlockProblem<'a> {
     pub b: usize,
     /// The price of one piece.
     pub lambda: f32,
-    /// Error of local cell `c` under tuple `t` at `c * n^4 + t`, with lambda already added for
-    /// cells that count as a piece (phantoms: 0).
+    /// Error of local cell `c` under tuple `t` at `c * n^4 + t` (phantoms: 0).
     pub cell: &'a [f32],
+    /// Whether local cell `c` counts as a piece when it is elementary, at lambda (real cells;
+    /// phantoms do not).
+    pub counted: &'a [bool],
     /// Cost of colour `x` on border unit edge `pos` of side `side` at
     /// `(side * b + pos) * MAX_COLORS + x`.
     pub unary: &'a [f32],
@@ -56,6 +58,18 @@ pub struct BlockSolution {
     pub v: Vec<u8>,
 }
 
+/// What a block step computes from its cells and border alone, whatever the pieces' tables and
+/// the price: each quadrant's least error as four elementary cells for every combination of its
+/// cross pairs (quadrants in raster order, each `n^(2 x cross sides)` long). A step whose cell
+/// and unary costs repeat an earlier step's may take them instead of computing them (see
+/// [`solve_with`]), which is most of its work.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellTables(Vec<f32>);
+
+/// The colours of the two unit edges of each side of a quadrant (clockwise from north; a border
+/// side's are 0, folded into its cells), kept as `usize` since they only ever index tables.
+type Pairs = [[usize; 2]; 4];
+
 /// A 2 x 2 quadrant at local cell offset (ox, oy).
 #[derive(Clone, Copy)]
 struct Quadrant {
@@ -70,8 +84,9 @@ struct QuadTable {
     /// Cost per combination of cross pairs (first cross side most significant), and whether the
     /// 2 x 2 piece (rather than four cells) attains it.
     cost: Vec<(f32, bool)>,
-    /// The cells' tables, to recover the internal edges of the optimum.
-    cycle: CellCycle,
+    /// The cells' tables, to recover the internal edges of the optimum (built when first
+    /// needed when the cells' costs came from [`CellTables`]).
+    cycle: Option<CellCycle>,
     /// The 2 x 2 piece per uniform colouring of the cross sides (see [`Solver::piece_table`]).
     piece: Vec<Option<(f32, usize)>>,
 }
@@ -93,10 +108,12 @@ struct CellCycle {
 
 /// A pair of cells' least cost over their shared edge (see [`pair_min`]) per outer key, each
 /// computed when first needed (a quadrant needs few of the n^4 keys): the minima of key `key`
-/// are at `slot[key] * n^2 + il * n + ir`, with the shared edge attaining each.
+/// are at `slot[key] * n^2 + il * n + ir` of `min`, the shared edge attaining each at the same
+/// place of `arg`.
 struct PairMins {
     slot: Vec<u16>,
-    min: Vec<(f32, u8)>,
+    min: Vec<f32>,
+    arg: Vec<u8>,
 }
 
 impl PairMins {
@@ -104,23 +121,25 @@ impl PairMins {
     const NONE: u16 = u16::MAX;
 
     fn new(n: usize) -> Self {
-        PairMins { slot: vec![Self::NONE; n.pow(4)], min: Vec::new() }
+        PairMins { slot: vec![Self::NONE; n.pow(4)], min: Vec::new(), arg: Vec::new() }
     }
 
-    /// The minima of outer key `key`, from the pair's tables `first` and `second` when new.
-    fn get(&mut self, n: usize, key: usize, first: &[f32], second: &[f32]) -> &[(f32, u8)] {
-        let nn = n * n;
+    /// Where the minima of outer key `key` start, computed from the pair's tables `first` and
+    /// `second` when new.
+    fn get<const C: usize>(&mut self, key: usize, first: &[f32], second: &[f32]) -> usize {
+        let nn = C * C;
         if self.slot[key] == Self::NONE {
             self.slot[key] = (self.min.len() / nn) as u16;
             let start = self.min.len();
-            self.min.resize(start + nn, (f32::INFINITY, 0));
-            pair_min(n, first, second, &mut self.min[start..]);
+            self.min.resize(start + nn, f32::INFINITY);
+            self.arg.resize(start + nn, 0);
+            pair_min::<C>(first, second, &mut self.min[start..], &mut self.arg[start..]);
         }
-        &self.min[self.slot[key] as usize * nn..][..nn]
+        self.slot[key] as usize * nn
     }
 }
 
-struct Solver<'p, 'a> {
+struct Solver<'p, 'a, const C: usize> {
     p: &'p BlockProblem<'a>,
     nt: usize,
     /// Per local cell: its error with the border edges it touches at their best (indexed by tuples
@@ -133,13 +152,45 @@ struct Solver<'p, 'a> {
 /// A 4 x 4 piece that costs no more than [`split_bound`] is the optimum without the quadrants'
 /// tables (the common case in smooth regions at high prices).
 pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
+    solve_with(p, h, v, None).0
+}
+
+/// [`solve`], taking the quadrants' cell tables from `cells` when given: they must be those of a
+/// problem with the same cell and unary costs (the price and the pieces' tables may differ).
+/// Returns the solution, and the cell tables when it computed them (not when it took `cells`,
+/// nor when a 4 x 4 piece won without them).
+pub fn solve_with(
+    p: &BlockProblem,
+    h: &[u8],
+    v: &[u8],
+    cells: Option<&CellTables>,
+) -> (BlockSolution, Option<CellTables>) {
     assert!(p.b == 2 || p.b == 4, "blocks are 2 x 2 or 4 x 4");
-    assert!(p.n <= MAX_COLORS);
-    let whole = whole(p);
-    if let Some((cost, tuple)) = whole.filter(|&(c, _)| p.b == 4 && c <= split_bound(p) - BOUND_MARGIN * c.abs()) {
-        return whole_solution(p, cost, tuple, h, v);
+    // The colour count as a constant, so that the loops over colours unroll and the index
+    // arithmetic needs no division.
+    match p.n {
+        1 => solve_n::<1>(p, h, v, cells),
+        2 => solve_n::<2>(p, h, v, cells),
+        3 => solve_n::<3>(p, h, v, cells),
+        4 => solve_n::<4>(p, h, v, cells),
+        5 => solve_n::<5>(p, h, v, cells),
+        6 => solve_n::<6>(p, h, v, cells),
+        n => panic!("{n} colours: a block problem holds 1 to {MAX_COLORS}"),
     }
-    solve_exhaustive(p, whole, h, v)
+}
+
+/// [`solve_with`] for `C` = `p.n` colours.
+fn solve_n<const C: usize>(
+    p: &BlockProblem,
+    h: &[u8],
+    v: &[u8],
+    cells: Option<&CellTables>,
+) -> (BlockSolution, Option<CellTables>) {
+    let whole = whole::<C>(p);
+    if let Some((cost, tuple)) = whole.filter(|&(c, _)| p.b == 4 && c <= split_bound::<C>(p) - BOUND_MARGIN * c.abs()) {
+        return (whole_solution::<C>(p, cost, tuple, h, v), None);
+    }
+    solve_exhaustive::<C>(p, whole, h, v, cells)
 }
 
 /// The relative margin by which a 4 x 4 piece must beat [`split_bound`] to skip the quadrants:
@@ -147,21 +198,36 @@ pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
 /// step, which decides it as it always has.
 const BOUND_MARGIN: f32 = 1e-5;
 
-/// [`solve`] by the quadrants' tables and the cross, always; `whole` is [`whole`] of `p`.
-fn solve_exhaustive(p: &BlockProblem, whole: Option<(f32, usize)>, h: &[u8], v: &[u8]) -> BlockSolution {
-    let s = Solver::new(p);
+/// [`solve_with`] by the quadrants' tables and the cross, always; `whole` is [`whole`] of `p`.
+fn solve_exhaustive<const C: usize>(
+    p: &BlockProblem,
+    whole: Option<(f32, usize)>,
+    h: &[u8],
+    v: &[u8],
+    cells: Option<&CellTables>,
+) -> (BlockSolution, Option<CellTables>) {
+    let s = Solver::<C>::new(p);
     let mut out = BlockSolution { cost: 0.0, pieces: Vec::new(), h: h.to_vec(), v: v.to_vec() };
-    let n2 = p.n * p.n;
+    let n2 = C * C;
+    let mut computed = cells.is_none().then(Vec::new);
+    // The quadrants' cell tables are equally long: n^4 entries (two cross sides) when b = 4, one
+    // when the block is one quadrant.
+    let len = if p.b == 2 { 1 } else { n2 * n2 };
+    let mut quadrant = |i: usize, q: Quadrant| {
+        let given = cells.map(|c| &c.0[i * len..][..len]);
+        s.quadrant(q, given, computed.as_mut())
+    };
     if p.b == 2 {
         let q = Quadrant { ox: 0, oy: 0 };
-        let mut table = s.quadrant(q);
+        let mut table = quadrant(0, q);
         out.cost = table.cost[0].0;
         s.set_quadrant(q, &mut table, 0, &mut out);
-        return out;
+        return (out, computed.map(CellTables));
     }
     let quads =
         [Quadrant { ox: 0, oy: 0 }, Quadrant { ox: 2, oy: 0 }, Quadrant { ox: 0, oy: 2 }, Quadrant { ox: 2, oy: 2 }];
-    let [mut nw, mut ne, mut sw, mut se] = quads.map(|q| s.quadrant(q));
+    let [mut nw, mut ne, mut sw, mut se] = [0, 1, 2, 3].map(|i| quadrant(i, quads[i]));
+    let computed = computed.map(CellTables);
     // Cross half-lines: t (NW | NE), r (NE / SE), m (SW | SE), l (NW / SW). Quadrant combos:
     // NW (E = t, S = l), NE (S = r, W = t), SE (N = r, W = m), SW (N = l, E = m).
     let mut a = vec![(f32::INFINITY, 0usize); n2 * n2]; // [l][r] -> min over t
@@ -196,7 +262,7 @@ fn solve_exhaustive(p: &BlockProblem, whole: Option<(f32, usize)>, h: &[u8], v: 
         }
     }
     if let Some((cost, tuple)) = whole.filter(|&(c, _)| c <= split) {
-        return whole_solution(p, cost, tuple, h, v);
+        return (whole_solution::<C>(p, cost, tuple, h, v), computed);
     }
     out.cost = split;
     let (l, m) = arg;
@@ -206,13 +272,13 @@ fn solve_exhaustive(p: &BlockProblem, whole: Option<(f32, usize)>, h: &[u8], v: 
     s.set_quadrant(quads[1], &mut ne, r * n2 + t, &mut out);
     s.set_quadrant(quads[2], &mut sw, l * n2 + m, &mut out);
     s.set_quadrant(quads[3], &mut se, r * n2 + m, &mut out);
-    out
+    (out, computed)
 }
 
 /// The b x b piece (b = 4): (cost, side tuple); `None` when no piece may go.
-fn whole(p: &BlockProblem) -> Option<(f32, usize)> {
+fn whole<const C: usize>(p: &BlockProblem) -> Option<(f32, usize)> {
     let table = p.whole?;
-    let (n, b) = (p.n, p.b);
+    let (n, b) = (C, p.b);
     let su: Vec<[f32; MAX_COLORS]> = (0..4)
         .map(|d| {
             let mut s = [0f32; MAX_COLORS];
@@ -224,7 +290,7 @@ fn whole(p: &BlockProblem) -> Option<(f32, usize)> {
         .collect();
     let mut best: Option<(f32, usize)> = None;
     for (t, &e) in table.iter().enumerate() {
-        let sides = Solver::slots(n, t);
+        let sides = Solver::<C>::slots(t);
         let c = e + p.lambda + (0..4).map(|d| su[d][sides[d] as usize]).sum::<f32>();
         if best.is_none_or(|(b, _)| c < b) {
             best = Some((c, t));
@@ -234,10 +300,10 @@ fn whole(p: &BlockProblem) -> Option<(f32, usize)> {
 }
 
 /// The block as one b x b piece with side tuple `tuple`: its side colours on the border edges.
-fn whole_solution(p: &BlockProblem, cost: f32, tuple: usize, h: &[u8], v: &[u8]) -> BlockSolution {
+fn whole_solution<const C: usize>(p: &BlockProblem, cost: f32, tuple: usize, h: &[u8], v: &[u8]) -> BlockSolution {
     let b = p.b;
     let mut out = BlockSolution { cost, pieces: vec![(0, 0, b, tuple)], h: h.to_vec(), v: v.to_vec() };
-    let sides = Solver::slots(p.n, tuple);
+    let sides = Solver::<C>::slots(tuple);
     for i in 0..b {
         out.h[i] = sides[N];
         out.h[b * b + i] = sides[S];
@@ -251,12 +317,12 @@ fn whole_solution(p: &BlockProblem, cost: f32, tuple: usize, h: &[u8], v: &[u8])
 /// cells): each quadrant at the lesser of its piece's least cost and its cells' least costs, with
 /// every cell at its best tuple and every border edge at its best colour, as if no two of them
 /// had to agree on a shared edge.
-fn split_bound(p: &BlockProblem) -> f32 {
-    let (n, b) = (p.n, p.b);
+fn split_bound<const C: usize>(p: &BlockProblem) -> f32 {
+    let (n, b) = (C, p.b);
     let nt = n.pow(4);
     let least = |xs: &[f32]| xs.iter().fold(f32::INFINITY, |m, &x| m.min(x));
     let edge = |side: usize, pos: usize| least(&p.unary[(side * b + pos) * MAX_COLORS..][..n]);
-    let mut cells: Vec<f32> = (0..b * b).map(|c| least(&p.cell[c * nt..][..nt])).collect();
+    let mut cells: Vec<f32> = (0..b * b).map(|c| least(&p.cell[c * nt..][..nt]) + price(p, c)).collect();
     // The border edges each touch one cell of the block, and the quadrant that holds it.
     let mut sides = [0f32; 4];
     for pos in 0..b {
@@ -278,9 +344,14 @@ fn split_bound(p: &BlockProblem) -> f32 {
         .sum()
 }
 
-impl<'p, 'a> Solver<'p, 'a> {
+/// What local cell `c` pays as an elementary piece: lambda, or nothing for a phantom.
+fn price(p: &BlockProblem, c: usize) -> f32 {
+    if p.counted[c] { p.lambda } else { 0.0 }
+}
+
+impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
     fn new(p: &'p BlockProblem<'a>) -> Self {
-        let (n, b) = (p.n, p.b);
+        let (n, b) = (C, p.b);
         let nt = n.pow(4);
         let mut folded = vec![f32::INFINITY; b * b * nt];
         for y in 0..b {
@@ -304,7 +375,7 @@ impl<'p, 'a> Solver<'p, 'a> {
                             for s3 in 0..n {
                                 let cost = cell[t] + unary[N][s0] + unary[E][s1] + unary[S][s2] + unary[W][s3];
                                 let key = [s0 * keep[N], s1 * keep[E], s2 * keep[S], s3 * keep[W]];
-                                let k = Self::index(n, key.map(|d| d as u8));
+                                let k = Self::index(key.map(|d| d as u8));
                                 if cost < out[k] {
                                     out[k] = cost;
                                 }
@@ -324,12 +395,14 @@ impl<'p, 'a> Solver<'p, 'a> {
         [(y == 0).then_some(x), (x == b - 1).then_some(y), (y == b - 1).then_some(x), (x == 0).then_some(y)]
     }
 
-    fn slots(n: usize, t: usize) -> [u8; 4] {
+    fn slots(t: usize) -> [u8; 4] {
+        let n = C;
         [(t / (n * n * n)) as u8, ((t / (n * n)) % n) as u8, ((t / n) % n) as u8, (t % n) as u8]
     }
 
     #[inline]
-    fn index(n: usize, t: [u8; 4]) -> usize {
+    fn index(t: [u8; 4]) -> usize {
+        let n = C;
         ((t[0] as usize * n + t[1] as usize) * n + t[2] as usize) * n + t[3] as usize
     }
 
@@ -350,50 +423,61 @@ impl<'p, 'a> Solver<'p, 'a> {
     }
 
     /// The quadrant's cost for every combination of its cross pairs: the better of the 2 x 2
-    /// piece (sides uniform) and four cells (the internal cycle minimised exactly).
-    fn quadrant(&self, q: Quadrant) -> QuadTable {
-        let n = self.p.n;
-        let n2 = n * n;
+    /// piece (sides uniform) and four cells (the internal cycle minimised exactly, or `given`:
+    /// their errors from [`CellTables`]), the cells' errors appended to `computed` when not given.
+    fn quadrant(&self, q: Quadrant, given: Option<&[f32]>, computed: Option<&mut Vec<f32>>) -> QuadTable {
+        let n2 = C * C;
         let cross: Vec<usize> = (0..4).filter(|&d| !self.on_border(q, d)).collect();
         let combos = n2.pow(cross.len() as u32);
-        let mut cycle = self.cell_cycle(q);
         let piece = self.piece_table(q, &cross);
-        let mut pairs = [[0u8; 2]; 4];
-        let mut cost = Vec::with_capacity(combos);
-        for _ in 0..combos {
-            let cells = self.cells_cycle(&mut cycle, &pairs).0;
-            cost.push(match Self::uniform_code(n, &cross, &pairs).and_then(|code| piece[code]) {
-                Some((c, _)) if c <= cells => (c, true),
-                _ => (cells, false),
-            });
-            // The next combination in the order of `Self::pairs`: the last cross side's second
-            // unit edge varies fastest.
-            for i in cross.iter().rev().flat_map(|&d| [(d, 1), (d, 0)]) {
-                let e = &mut pairs[i.0][i.1];
-                *e += 1;
-                if (*e as usize) < n {
-                    break;
-                }
-                *e = 0;
+        let (tl, tr, bl, br) = self.cell_ids(q);
+        let price: f32 = [tl, tr, bl, br].iter().map(|&c| price(self.p, c)).sum();
+        let mut cycle = None;
+        let errors = match given {
+            Some(errors) => errors,
+            None => {
+                let cells = cycle.insert(self.cell_cycle(q));
+                let computed = computed.expect("a place for the tables computed");
+                let start = computed.len();
+                computed.extend((0..combos).map(|combo| self.cells_cost(cells, &self.pairs(&cross, combo))));
+                &computed[start..]
             }
-        }
+        };
+        let cost = errors
+            .iter()
+            .enumerate()
+            .map(|(combo, &e)| {
+                let cells = e + price;
+                match Self::uniform_code(&cross, &self.pairs(&cross, combo)).and_then(|code| piece[code]) {
+                    Some((c, _)) if c <= cells => (c, true),
+                    _ => (cells, false),
+                }
+            })
+            .collect();
         QuadTable { cross, cost, cycle, piece }
     }
 
     /// When every cross side of the quadrant is one colour: those colours as a number (first
     /// cross side most significant), the index of [`Self::piece_table`].
-    fn uniform_code(n: usize, cross: &[usize], pairs: &[[u8; 2]; 4]) -> Option<usize> {
-        cross.iter().try_fold(0, |code, &d| (pairs[d][0] == pairs[d][1]).then(|| code * n + pairs[d][0] as usize))
+    fn uniform_code(cross: &[usize], pairs: &Pairs) -> Option<usize> {
+        let mut code = 0;
+        for &d in cross {
+            if pairs[d][0] != pairs[d][1] {
+                return None;
+            }
+            code = code * C + pairs[d][0];
+        }
+        Some(code)
     }
 
     /// The unit-edge colours of each side of `q` (border sides 0: folded into the cells).
-    fn pairs(&self, cross: &[usize], mut combo: usize) -> [[u8; 2]; 4] {
-        let n = self.p.n;
-        let mut pairs = [[0u8; 2]; 4];
+    fn pairs(&self, cross: &[usize], mut combo: usize) -> Pairs {
+        let n = C;
+        let mut pairs = [[0; 2]; 4];
         for &d in cross.iter().rev() {
             let pair = combo % (n * n);
             combo /= n * n;
-            pairs[d] = [(pair / n) as u8, (pair % n) as u8];
+            pairs[d] = [pair / n, pair % n];
         }
         pairs
     }
@@ -403,35 +487,51 @@ impl<'p, 'a> Solver<'p, 'a> {
     ///
     /// The cycle splits at iL and iR into the top pair (min over iT) and the bottom pair (min
     /// over iB), each kept per outer colouring (see [`CellCycle`]).
-    fn cells_cycle(&self, cycle: &mut CellCycle, pairs: &[[u8; 2]; 4]) -> (f32, [u8; 4]) {
-        let n = self.p.n;
-        let nn = n * n;
-        // Each cell's outer edges (TL, TR, BL, BR) as an index in 0..n^2.
-        let outer = [
-            pairs[N][0] as usize * n + pairs[W][0] as usize,
-            pairs[N][1] as usize * n + pairs[E][0] as usize,
-            pairs[S][0] as usize * n + pairs[W][1] as usize,
-            pairs[E][1] as usize * n + pairs[S][1] as usize,
-        ];
-        let CellCycle { tables, top, bottom } = cycle;
-        let table = |i: usize| &tables[i][outer[i] * nn..][..nn];
-        let top = top.get(n, outer[0] * nn + outer[1], table(0), table(1));
-        let bottom = bottom.get(n, outer[2] * nn + outer[3], table(2), table(3));
+    fn cells_cycle(&self, cycle: &mut CellCycle, pairs: &Pairs) -> (f32, [u8; 4]) {
+        let (top, bottom) = Self::pair_minima(cycle, pairs);
+        let (t, b) = (&cycle.top, &cycle.bottom);
         let mut best = (f32::INFINITY, 0);
-        for (j, (t, b)) in top.iter().zip(bottom.iter()).enumerate() {
-            let c = t.0 + b.0;
+        for j in 0..C * C {
+            let c = t.min[top + j] + b.min[bottom + j];
             if c < best.0 {
                 best = (c, j);
             }
         }
-        let (il, ir) = (best.1 / n, best.1 % n);
-        (best.0, [il as u8, top[best.1].1, ir as u8, bottom[best.1].1])
+        let (il, ir) = (best.1 / C, best.1 % C);
+        (best.0, [il as u8, t.arg[top + best.1], ir as u8, b.arg[bottom + best.1]])
+    }
+
+    /// The cost of [`Self::cells_cycle`] alone.
+    #[inline]
+    fn cells_cost(&self, cycle: &mut CellCycle, pairs: &Pairs) -> f32 {
+        let nn = C * C;
+        let (top, bottom) = Self::pair_minima(cycle, pairs);
+        let (t, b) = (&cycle.top.min[top..][..nn], &cycle.bottom.min[bottom..][..nn]);
+        t.iter().zip(b).fold(f32::INFINITY, |best, (t, b)| best.min(t + b))
+    }
+
+    /// Where the top and the bottom pair's minima for the outer edges `pairs` start.
+    #[inline]
+    fn pair_minima(cycle: &mut CellCycle, pairs: &Pairs) -> (usize, usize) {
+        let (n, nn) = (C, C * C);
+        // Each cell's outer edges (TL, TR, BL, BR) as an index in 0..n^2.
+        let outer = [
+            pairs[N][0] * n + pairs[W][0],
+            pairs[N][1] * n + pairs[E][0],
+            pairs[S][0] * n + pairs[W][1],
+            pairs[E][1] * n + pairs[S][1],
+        ];
+        let CellCycle { tables, top, bottom } = cycle;
+        let table = |i: usize| &tables[i][outer[i] * nn..][..nn];
+        let t = top.get::<C>(outer[0] * nn + outer[1], table(0), table(1));
+        let b = bottom.get::<C>(outer[2] * nn + outer[3], table(2), table(3));
+        (t, b)
     }
 
     /// The folded tables of a quadrant's cells reordered for [`Self::cells_cycle`] (see
     /// [`CellCycle`]).
     fn cell_cycle(&self, q: Quadrant) -> CellCycle {
-        let n = self.p.n;
+        let n = C;
         let (tl, tr, bl, br) = self.cell_ids(q);
         // Per cell: the stride in its tuple index (north n^3, east n^2, south n, west 1) of o0,
         // o1, a and b: TL (N, W, iL = S, iT = E), TR (N, E, iT = W, iR = S), BL (S, W, iL = N,
@@ -466,7 +566,7 @@ impl<'p, 'a> Solver<'p, 'a> {
     /// its least cost over the colours of its border sides, and the side tuple attaining it (the
     /// lowest on ties); `None` where no piece may go or none has those sides.
     fn piece_table(&self, q: Quadrant, cross: &[usize]) -> Vec<Option<(f32, usize)>> {
-        let n = self.p.n;
+        let n = C;
         let mut best = vec![None; n.pow(cross.len() as u32)];
         let Some(table) = self.p.quad[self.quad_index(q)] else { return best };
         let mut unary = [[0f32; MAX_COLORS]; 4];
@@ -476,7 +576,7 @@ impl<'p, 'a> Solver<'p, 'a> {
             }
         }
         for (t, &e) in table.iter().enumerate().filter(|(_, e)| e.is_finite()) {
-            let sides = Self::slots(n, t);
+            let sides = Self::slots(t);
             let c = e + self.p.lambda + (0..4).map(|d| unary[d][sides[d] as usize]).sum::<f32>();
             let code = cross.iter().fold(0, |code, &d| code * n + sides[d] as usize);
             let slot: &mut Option<(f32, usize)> = &mut best[code];
@@ -508,17 +608,17 @@ impl<'p, 'a> Solver<'p, 'a> {
 
     /// Writes the optimum of quadrant `q` for cross combination `combo` into `out`.
     fn set_quadrant(&self, q: Quadrant, table: &mut QuadTable, combo: usize, out: &mut BlockSolution) {
-        let (n, b) = (self.p.n, self.p.b);
+        let b = self.p.b;
         let pairs = self.pairs(&table.cross, combo);
         for &d in &table.cross {
             for (i, &colour) in pairs[d].iter().enumerate() {
-                Self::put(out, self.side_edge(q, d, i), colour);
+                Self::put(out, self.side_edge(q, d, i), colour as u8);
             }
         }
         if table.cost[combo].1 {
-            let code = Self::uniform_code(n, &table.cross, &pairs).expect("a piece has uniform sides");
+            let code = Self::uniform_code(&table.cross, &pairs).expect("a piece has uniform sides");
             let (_, tuple) = table.piece[code].expect("the piece attains the quadrant's cost");
-            let sides = Self::slots(n, tuple);
+            let sides = Self::slots(tuple);
             for d in (0..4).filter(|&d| self.on_border(q, d)) {
                 for i in 0..2 {
                     Self::put(out, self.side_edge(q, d, i), sides[d]);
@@ -527,7 +627,8 @@ impl<'p, 'a> Solver<'p, 'a> {
             out.pieces.push((q.ox, q.oy, 2, tuple));
             return;
         }
-        let (_, [il, it, ir, ib]) = self.cells_cycle(&mut table.cycle, &pairs);
+        let cycle = table.cycle.get_or_insert_with(|| self.cell_cycle(q));
+        let (_, [il, it, ir, ib]) = self.cells_cycle(cycle, &pairs);
         out.v[q.oy * (b + 1) + q.ox + 1] = it;
         out.v[(q.oy + 1) * (b + 1) + q.ox + 1] = ib;
         out.h[(q.oy + 1) * b + q.ox] = il;
@@ -542,7 +643,7 @@ impl<'p, 'a> Solver<'p, 'a> {
 
     /// Chooses the border edges of local cell (x, y) given its other edges in `out`.
     fn set_border_of_cell(&self, x: usize, y: usize, out: &mut BlockSolution) {
-        let (n, b) = (self.p.n, self.p.b);
+        let (n, b) = (C, self.p.b);
         let border = Self::border_slots(b, x, y);
         let slots =
             [(true, y * b + x), (false, y * (b + 1) + x + 1), (true, (y + 1) * b + x), (false, y * (b + 1) + x)];
@@ -566,7 +667,7 @@ impl<'p, 'a> Solver<'p, 'a> {
                 rest /= n;
                 cost += self.p.unary[(d * b + pos) * MAX_COLORS + t[d] as usize];
             }
-            cost += self.p.cell[c * self.nt + Self::index(n, t)];
+            cost += self.p.cell[c * self.nt + Self::index(t)];
             if cost < best.0 {
                 best = (cost, t);
             }
@@ -578,18 +679,18 @@ impl<'p, 'a> Solver<'p, 'a> {
 }
 
 /// The least cost of a pair of cells that share one internal edge m, for each pair (a, c) of
-/// their other internal edges: `out[a * n + c] = min_m first[a * n + m] + second[m * n + c]`,
-/// with the m attaining it (the first on ties).
-fn pair_min(n: usize, first: &[f32], second: &[f32], out: &mut [(f32, u8)]) {
-    out.fill((f32::INFINITY, 0));
+/// their other internal edges: `min[a * n + c] = min_m first[a * n + m] + second[m * n + c]`,
+/// with the m attaining it (the first on ties) in `arg`; `min` starts infinite.
+fn pair_min<const C: usize>(first: &[f32], second: &[f32], min: &mut [f32], arg: &mut [u8]) {
+    let n = C;
     for a in 0..n {
-        let row = &mut out[a * n..][..n];
+        let (row, args) = (&mut min[a * n..][..n], &mut arg[a * n..][..n]);
         for m in 0..n {
             let f = first[a * n + m];
-            for (slot, &s) in row.iter_mut().zip(&second[m * n..][..n]) {
+            for ((slot, at), &s) in row.iter_mut().zip(args.iter_mut()).zip(&second[m * n..][..n]) {
                 let v = f + s;
-                if v < slot.0 {
-                    *slot = (v, m as u8);
+                if v < *slot {
+                    (*slot, *at) = (v, m as u8);
                 }
             }
         }
@@ -606,11 +707,16 @@ mod tests {
         ((t[0] as usize * n + t[1] as usize) * n + t[2] as usize) * n + t[3] as usize
     }
 
+    /// What local cell `c` costs as an elementary piece under tuple `t`: its error, plus lambda
+    /// when it counts.
+    fn own(p: &BlockProblem, c: usize, t: usize) -> f32 {
+        p.cell[c * p.n.pow(4) + t] + if p.counted[c] { p.lambda } else { 0.0 }
+    }
+
     /// The cost of a full configuration: unary costs of the border edges, each piece's table
     /// entry plus lambda (its sides must be uniform), every other cell's own cost.
     fn config_cost(p: &BlockProblem, h: &[u8], v: &[u8], pieces: &[(usize, usize, usize, usize)]) -> f32 {
         let (n, b) = (p.n, p.b);
-        let nt = n.pow(4);
         let mut cost = 0.0;
         for i in 0..b {
             cost += p.unary[(N * b + i) * MAX_COLORS + h[i] as usize];
@@ -638,7 +744,7 @@ mod tests {
         for y in 0..b {
             for x in (0..b).filter(|&x| !covered[y * b + x]) {
                 let t = [h[y * b + x], v[y * (b + 1) + x + 1], h[(y + 1) * b + x], v[y * (b + 1) + x]];
-                cost += p.cell[(y * b + x) * nt + tuple(n, t)];
+                cost += own(p, y * b + x, tuple(n, t));
             }
         }
         cost
@@ -648,7 +754,6 @@ mod tests {
     /// its sides are uniform, else per quadrant the better of its piece and its cells.
     fn brute_force(p: &BlockProblem) -> f32 {
         let (n, b) = (p.n, p.b);
-        let nt = n.pow(4);
         let (hl, vl) = ((b + 1) * b, b * (b + 1));
         // Choices per edge: border edges with a finite unary cost only.
         let border_unary = |horizontal: bool, i: usize| -> Option<usize> {
@@ -700,7 +805,7 @@ mod tests {
             }
             let cell = |x: usize, y: usize| {
                 let t = [h[y * b + x], v[y * (b + 1) + x + 1], h[(y + 1) * b + x], v[y * (b + 1) + x]];
-                p.cell[(y * b + x) * nt + tuple(n, t)]
+                own(p, y * b + x, tuple(n, t))
             };
             let uniform = |x: usize, y: usize, k: usize| -> Option<usize> {
                 let north: Vec<u8> = (0..k).map(|i| h[y * b + x + i]).collect();
@@ -746,17 +851,21 @@ mod tests {
         b: usize,
         lambda: f32,
         cell: Vec<f32>,
+        counted: Vec<bool>,
         unary: Vec<f32>,
         quad: Vec<Option<Vec<f32>>>,
         whole: Option<Vec<f32>>,
     }
 
     impl Owned {
-        /// A random problem; `free_border` border edges keep every colour, the others one.
+        /// A random problem; `free_border` border edges keep every colour, the others one. About
+        /// one cell in eight is a phantom: no error, no price.
         fn random(rng: &mut ChaCha8Rng, n: usize, b: usize, free_border: usize) -> Self {
             let nt = n.pow(4);
             let lambda = rng.random_range(0.0..0.6f32);
-            let cell = (0..b * b * nt).map(|_| rng.random_range(0.0..1.0f32) + lambda).collect();
+            let counted: Vec<bool> = (0..b * b).map(|_| rng.random_bool(0.875)).collect();
+            let cell =
+                (0..b * b * nt).map(|i| if counted[i / nt] { rng.random_range(0.0..1.0f32) } else { 0.0 }).collect();
             let mut unary = vec![0f32; 4 * b * MAX_COLORS];
             let mut free: Vec<usize> = (0..4 * b).collect();
             for i in (1..free.len()).rev() {
@@ -784,7 +893,7 @@ mod tests {
             };
             let quad = (0..(b / 2) * (b / 2)).map(|_| table(rng)).collect();
             let whole = if b == 4 { table(rng) } else { None };
-            Owned { n, b, lambda, cell, unary, quad, whole }
+            Owned { n, b, lambda, cell, counted, unary, quad, whole }
         }
 
         fn problem(&self) -> BlockProblem<'_> {
@@ -797,6 +906,7 @@ mod tests {
                 b: self.b,
                 lambda: self.lambda,
                 cell: &self.cell,
+                counted: &self.counted,
                 unary: &self.unary,
                 quad,
                 whole: self.whole.as_deref(),
@@ -834,9 +944,8 @@ mod tests {
     /// The least cost of quadrant `q` of a 4 x 4 block with its cross sides coloured `pairs`, by
     /// enumerating its internal edges and the unit edges of its border sides (four cells, from
     /// the problem's own cell and unary costs), and its 2 x 2 piece.
-    fn brute_quadrant(p: &BlockProblem, q: Quadrant, cross: &[usize], pairs: &[[u8; 2]; 4]) -> f32 {
+    fn brute_quadrant(p: &BlockProblem, q: Quadrant, cross: &[usize], pairs: &Pairs) -> f32 {
         let (n, b) = (p.n, p.b);
-        let nt = n.pow(4);
         let border: Vec<usize> = (0..4).filter(|d| !cross.contains(d)).collect();
         // Unit edges of a border side d, at position i: its place along the block's side.
         let pos = |d: usize, i: usize| if d == N || d == S { q.ox + i } else { q.oy + i };
@@ -846,7 +955,7 @@ mod tests {
         for code in 0..n.pow(free as u32) {
             let digit = |e: usize| ((code / n.pow(e as u32)) % n) as u8;
             let (il, it, ir, ib) = (digit(0), digit(1), digit(2), digit(3));
-            let mut sides = *pairs;
+            let mut sides = pairs.map(|pair| pair.map(|c| c as u8));
             let mut cost = 0.0;
             for (j, &d) in border.iter().enumerate() {
                 sides[d] = [digit(4 + 2 * j), digit(5 + 2 * j)];
@@ -858,13 +967,13 @@ mod tests {
                 ((q.oy + 1) * b + q.ox, [il, ib, sides[S][0], sides[W][1]]),
                 ((q.oy + 1) * b + q.ox + 1, [ir, sides[E][1], sides[S][1], ib]),
             ];
-            cost += cells.iter().map(|&(c, t)| p.cell[c * nt + tuple(n, t)]).sum::<f32>();
+            cost += cells.iter().map(|&(c, t)| own(p, c, tuple(n, t))).sum::<f32>();
             best = best.min(cost);
         }
         let table = p.quad[(q.oy / 2) * 2 + q.ox / 2];
         if let Some(table) = table.filter(|_| cross.iter().all(|&d| pairs[d][0] == pairs[d][1])) {
             for code in 0..n.pow(border.len() as u32) {
-                let mut t = [pairs[N][0], pairs[E][0], pairs[S][0], pairs[W][0]];
+                let mut t = [pairs[N][0], pairs[E][0], pairs[S][0], pairs[W][0]].map(|c| c as u8);
                 let mut cost = p.lambda;
                 for (j, &d) in border.iter().enumerate() {
                     t[d] = ((code / n.pow(j as u32)) % n) as u8;
@@ -882,10 +991,10 @@ mod tests {
         for case in 0..3 {
             let o = Owned::random(&mut rng, 3, 4, [16, 10, 4][case]);
             let p = o.problem();
-            let solver = Solver::new(&p);
+            let solver = Solver::<3>::new(&p);
             for (ox, oy) in [(0, 0), (2, 0), (0, 2), (2, 2)] {
                 let q = Quadrant { ox, oy };
-                let table = solver.quadrant(q);
+                let table = solver.quadrant(q, None, Some(&mut Vec::new()));
                 assert_eq!(table.cost.len(), 81);
                 for (combo, &(cost, _)) in table.cost.iter().enumerate() {
                     let pairs = solver.pairs(&table.cross, combo);
@@ -917,12 +1026,37 @@ mod tests {
             }
             let p = o.problem();
             let (h, v) = (vec![0u8; 20], vec![0u8; 20]);
-            let split = solve_exhaustive(&p, None, &h, &v).cost;
-            let bound = split_bound(&p);
+            let split = solve_exhaustive::<3>(&p, None, &h, &v, None).0.cost;
+            let bound = split_bound::<3>(&p);
             assert!(bound <= split + 1e-5 * split.abs(), "case {case}: bound {bound} above the best split {split}");
-            assert_eq!(solve(&p, &h, &v), solve_exhaustive(&p, whole(&p), &h, &v), "case {case}");
-            taken += whole(&p).is_some_and(|(c, _)| c <= bound - BOUND_MARGIN * c.abs()) as usize;
+            assert_eq!(solve(&p, &h, &v), solve_exhaustive::<3>(&p, whole::<3>(&p), &h, &v, None).0, "case {case}");
+            taken += whole::<3>(&p).is_some_and(|(c, _)| c <= bound - BOUND_MARGIN * c.abs()) as usize;
         }
         assert!(taken >= 30, "the shortcut was taken in {taken} of 300 cases");
+    }
+
+    /// A step that takes its quadrants' cell tables from an earlier step with the same cells and
+    /// border ([`solve_with`]) returns exactly what it returns computing them, whatever the price
+    /// and the pieces' tables of that earlier step.
+    #[test]
+    fn cell_tables_of_an_earlier_step_give_the_same_solution() {
+        let mut rng = ChaCha8Rng::seed_from_u64(33);
+        let mut reused = 0;
+        for case in 0..60 {
+            let b = if case % 4 == 0 { 2 } else { 4 };
+            let first = Owned::random(&mut rng, 3, b, [4 * b, 6, 0][case % 3]);
+            let (h, v) = (vec![0u8; (b + 1) * b], vec![0u8; b * (b + 1)]);
+            let mut earlier = Owned::random(&mut rng, 3, b, 0);
+            earlier.cell = first.cell.clone();
+            earlier.counted = first.counted.clone();
+            earlier.unary = first.unary.clone();
+            let Some(tables) = solve_with(&earlier.problem(), &h, &v, None).1 else { continue };
+            let direct = solve_with(&first.problem(), &h, &v, None).0;
+            let (taken, computed) = solve_with(&first.problem(), &h, &v, Some(&tables));
+            assert_eq!(taken, direct, "case {case}");
+            assert!(computed.is_none(), "case {case}: the tables given were computed again");
+            reused += 1;
+        }
+        assert!(reused >= 30, "tables reused in {reused} of 60 cases");
     }
 }

@@ -5,6 +5,7 @@
 //! edges are free as well (a plan has no neighbour beyond its border).
 
 use super::super::CellCost;
+use super::memo::Memo;
 use crate::density::DensityMap;
 use crate::tileset::TileSet;
 
@@ -22,6 +23,8 @@ pub struct Padded {
     pub target: Vec<f32>,
     /// Cells a combined tile may not cover: phantoms and cells kept fine (`--keep-fine`).
     pub no_piece: Vec<bool>,
+    /// The block steps' cell tables, kept for steps that repeat them.
+    pub memo: Memo,
 }
 
 impl Padded {
@@ -35,7 +38,8 @@ impl Padded {
                 no_piece[r * cols + c] = keep_fine.is_some_and(|m| m[r * map.cols + c]);
             }
         }
-        Padded { cols, rows, real_cols: map.cols, real_rows: map.rows, block, target, no_piece }
+        let memo = Memo::new((cols / block) * (rows / block), block);
+        Padded { cols, rows, real_cols: map.cols, real_rows: map.rows, block, target, no_piece, memo }
     }
 
     #[inline]
@@ -46,6 +50,7 @@ impl Padded {
 
 /// Each elementary cell's error under every edge tuple: |target - density| of the nearest
 /// allowed variant of the tuple's class (tiles of one class are interchangeable, issue 8).
+#[derive(Clone, Debug, PartialEq)]
 pub struct CellTable {
     variants: usize,
     /// Density of variant v of tuple t at `t * variants + v`; infinite where not allowed.
@@ -76,6 +81,18 @@ impl CellTable {
         self.dens[tuple * v..][..v].iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs()))
     }
 
+    /// Edge tuples: colours^4.
+    pub fn tuples(&self) -> usize {
+        self.dens.len() / self.variants
+    }
+
+    /// [`Self::cost`] of every tuple into `out` (colours^4 long).
+    pub fn costs(&self, t: f32, out: &mut [f32]) {
+        for (o, d) in out.iter_mut().zip(self.dens.chunks_exact(self.variants)) {
+            *o = d.iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs()));
+        }
+    }
+
     /// The allowed variant nearest `t` (lowest on ties).
     pub fn variant(&self, t: f32, tuple: usize) -> u8 {
         let v = self.variants;
@@ -94,6 +111,14 @@ impl CellCost for PaddedCost<'_> {
     #[inline]
     fn cost(&self, c: usize, r: usize, tuple: usize) -> f32 {
         if self.pad.is_real(c, r) { self.table.cost(self.pad.target[r * self.pad.cols + c], tuple) } else { 0.0 }
+    }
+
+    fn costs(&self, c: usize, r: usize, out: &mut [f32]) {
+        if self.pad.is_real(c, r) {
+            self.table.costs(self.pad.target[r * self.pad.cols + c], out)
+        } else {
+            out.fill(0.0)
+        }
     }
 }
 

@@ -9,7 +9,9 @@
 //! the combined piece beyond, retiled for the side it is given: `state`); blocks two apart are
 //! independent and solved in parallel, four phases a sweep, alternating with the edge
 //! optimiser's strip moves over the elementary cells (`engine`). Every move is exact for its
-//! subproblem, so the objective never rises.
+//! subproblem, so the objective never rises. Most of a step's work, its quadrants' cell tables,
+//! depends on neither the price nor the pieces' tables; a block keeps its last ones for the
+//! steps that repeat them (`memo`).
 //!
 //! Dynamic tiles (section 5.2) are generated for the blocks and quadrants the tiling leaves to
 //! smaller pieces, clustered as in the psi pipeline; the combined tiles in use are then refitted
@@ -22,6 +24,7 @@
 mod block;
 mod cells;
 mod engine;
+mod memo;
 mod pieces;
 mod refit;
 mod search;

@@ -93,16 +93,18 @@ impl State {
     /// gives the side's unit edges more than one colour is replaced by the step with those held.
     pub fn block_phase(&mut self, t: &Tables, lambda: f32, blocks: &[usize]) -> Vec<usize> {
         let bs = t.pad.block;
+        let memo = &t.pad.memo;
+        memo.prepare(t.cells);
         let solutions: Vec<(usize, BlockSolution, BlockSolution, Vec<Freed>)> = blocks
             .par_iter()
             .map(|&b| {
                 let (h, v) = self.local_edges(t.pad, b);
                 let before = BlockSolution { cost: 0.0, pieces: Vec::new(), h: h.clone(), v: v.clone() };
-                let (problem, mut freed) = self.problem(t, lambda, b, true);
-                let mut after = solve(&problem.as_problem(t, lambda), &h, &v);
+                let (problem, mut freed) = self.problem(t, b, true);
+                let mut after = memo.solve(b, &problem.as_problem(t, lambda), &h, &v);
                 if !freed.iter().all(|f| f.holds(&after, bs)) {
-                    let (held, _) = self.problem(t, lambda, b, false);
-                    after = solve(&held.as_problem(t, lambda), &h, &v);
+                    let (held, _) = self.problem(t, b, false);
+                    after = memo.solve(b, &held.as_problem(t, lambda), &h, &v);
                     freed.clear();
                 }
                 (b, before, after, freed)
@@ -188,23 +190,22 @@ impl State {
         self.pieces[b] = pieces;
     }
 
-    /// Gathers block `b`'s subproblem: cell errors (+ lambda on real cells) and the unary costs
+    /// Gathers block `b`'s subproblem: cell errors (and which cells are real) and the unary costs
     /// of its border edges from the cells beyond; with `free`, also the sides of the combined
     /// pieces beyond that [`Freed`] allows (returned), else every combined piece's side is held.
-    fn problem(&self, t: &Tables, lambda: f32, b: usize, free: bool) -> (OwnedProblem, Vec<Freed>) {
+    fn problem(&self, t: &Tables, b: usize, free: bool) -> (OwnedProblem, Vec<Freed>) {
         let pad = t.pad;
         let (bs, n) = (pad.block, t.colors);
         let nt = n.pow(4);
         let (x0, y0) = block_origin(pad, b);
         let mut cell = vec![0f32; bs * bs * nt];
+        let mut counted = vec![false; bs * bs];
         for y in 0..bs {
             for x in 0..bs {
                 let (gx, gy) = (x0 + x, y0 + y);
                 if pad.is_real(gx, gy) {
-                    let target = pad.target[gy * pad.cols + gx];
-                    for (tuple, c) in cell[(y * bs + x) * nt..][..nt].iter_mut().enumerate() {
-                        *c = t.cells.cost(target, tuple) + lambda;
-                    }
+                    t.cells.costs(pad.target[gy * pad.cols + gx], &mut cell[(y * bs + x) * nt..][..nt]);
+                    counted[y * bs + x] = true;
                 }
             }
         }
@@ -246,7 +247,7 @@ impl State {
                 freed.push(Freed { side, pos, len: p.k, block, index });
             }
         }
-        (OwnedProblem { cell, unary, x0, y0 }, freed)
+        (OwnedProblem { cell, counted, unary, x0, y0 }, freed)
     }
 
     /// The unary cost of each colour on one border edge of the block at (x0, y0): the change of
@@ -330,6 +331,7 @@ impl Freed {
 /// The owned buffers of a [`BlockProblem`].
 struct OwnedProblem {
     cell: Vec<f32>,
+    counted: Vec<bool>,
     unary: Vec<f32>,
     x0: usize,
     y0: usize,
@@ -346,7 +348,16 @@ impl OwnedProblem {
             }
         }
         let whole = if bs == 4 { t.four.map(|f| f.best(self.x0 / 4, self.y0 / 4)) } else { None };
-        BlockProblem { n: t.colors, b: bs, lambda, cell: &self.cell, unary: &self.unary, quad, whole }
+        BlockProblem {
+            n: t.colors,
+            b: bs,
+            lambda,
+            cell: &self.cell,
+            counted: &self.counted,
+            unary: &self.unary,
+            quad,
+            whole,
+        }
     }
 }
 
@@ -366,7 +377,7 @@ impl State {
     /// The optimum of block `b`'s subproblem against the current state, optionally without the
     /// combined tile `without` (the type budget's measure of what a tile is worth there).
     pub fn block_optimum(&self, t: &Tables, lambda: f32, b: usize, without: Option<usize>) -> f32 {
-        let (owned, _) = self.problem(t, lambda, b, false);
+        let (owned, _) = self.problem(t, b, false);
         let mut problem = owned.as_problem(t, lambda);
         let (h, v) = self.local_edges(t.pad, b);
         let Some(tile) = without else { return solve(&problem, &h, &v).cost };
