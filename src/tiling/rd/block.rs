@@ -58,13 +58,27 @@ pub struct BlockSolution {
     pub v: Vec<u8>,
 }
 
-/// What a block step computes from its cells and border alone, whatever the pieces' tables and
-/// the price: each quadrant's least error as four elementary cells for every combination of its
-/// cross pairs (quadrants in raster order, each `n^(2 x cross sides)` long). A step whose cell
-/// and unary costs repeat an earlier step's may take them instead of computing them (see
-/// [`solve_with`]), which is most of its work.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CellTables(Vec<f32>);
+/// What a block step computes of each quadrant from the quadrant alone, whatever the pieces'
+/// tables and the price: its least error as four elementary cells for every combination of its
+/// cross pairs (`n^(2 x cross sides)` entries), from its cells' costs and the unary costs of its
+/// border edges ([`quadrant_border`]). Quadrants in raster order (one when the block is one
+/// quadrant). A step whose quadrant repeats an earlier step's costs may take its table instead of
+/// computing it (see [`solve_with`]), which is most of its work.
+pub type CellTables = [Option<Vec<f32>>; 4];
+
+/// The block's border unit edges that quadrant `i` (raster order) of a block of side `b` touches,
+/// as (side, position along it): its cell table depends on their unary costs and on its own
+/// cells' costs alone.
+pub fn quadrant_border(b: usize, i: usize) -> Vec<(usize, usize)> {
+    let (ox, oy) = ((i % (b / 2)) * 2, (i / (b / 2)) * 2);
+    let mut edges = Vec::new();
+    for (side, on, along) in [(N, oy == 0, ox), (E, ox + 2 == b, oy), (S, oy + 2 == b, ox), (W, ox == 0, oy)] {
+        if on {
+            edges.extend([(side, along), (side, along + 1)]);
+        }
+    }
+    edges
+}
 
 /// The colours of the two unit edges of each side of a quadrant (clockwise from north; a border
 /// side's are 0, folded into its cells), kept as `usize` since they only ever index tables.
@@ -152,29 +166,24 @@ struct Solver<'p, 'a, const C: usize> {
 /// A 4 x 4 piece that costs no more than [`split_bound`] is the optimum without the quadrants'
 /// tables (the common case in smooth regions at high prices).
 pub fn solve(p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
-    solve_with(p, h, v, None).0
+    solve_with(p, h, v, [None; 4]).0
 }
 
-/// [`solve`], taking the quadrants' cell tables from `cells` when given: they must be those of a
-/// problem with the same cell and unary costs (the price and the pieces' tables may differ).
-/// Returns the solution, and the cell tables when it computed them (not when it took `cells`,
-/// nor when a 4 x 4 piece won without them).
-pub fn solve_with(
-    p: &BlockProblem,
-    h: &[u8],
-    v: &[u8],
-    cells: Option<&CellTables>,
-) -> (BlockSolution, Option<CellTables>) {
+/// [`solve`], taking quadrant `i`'s cell table from `given[i]` where given: it must be that of a
+/// problem with the same costs of the quadrant's cells and border edges (see [`CellTables`]; the
+/// price and the pieces' tables may differ). Returns the solution and the tables it computed
+/// (none when a 4 x 4 piece won without them).
+pub fn solve_with(p: &BlockProblem, h: &[u8], v: &[u8], given: [Option<&[f32]>; 4]) -> (BlockSolution, CellTables) {
     assert!(p.b == 2 || p.b == 4, "blocks are 2 x 2 or 4 x 4");
     // The colour count as a constant, so that the loops over colours unroll and the index
     // arithmetic needs no division.
     match p.n {
-        1 => solve_n::<1>(p, h, v, cells),
-        2 => solve_n::<2>(p, h, v, cells),
-        3 => solve_n::<3>(p, h, v, cells),
-        4 => solve_n::<4>(p, h, v, cells),
-        5 => solve_n::<5>(p, h, v, cells),
-        6 => solve_n::<6>(p, h, v, cells),
+        1 => solve_n::<1>(p, h, v, given),
+        2 => solve_n::<2>(p, h, v, given),
+        3 => solve_n::<3>(p, h, v, given),
+        4 => solve_n::<4>(p, h, v, given),
+        5 => solve_n::<5>(p, h, v, given),
+        6 => solve_n::<6>(p, h, v, given),
         n => panic!("{n} colours: a block problem holds 1 to {MAX_COLORS}"),
     }
 }
@@ -184,13 +193,13 @@ fn solve_n<const C: usize>(
     p: &BlockProblem,
     h: &[u8],
     v: &[u8],
-    cells: Option<&CellTables>,
-) -> (BlockSolution, Option<CellTables>) {
+    given: [Option<&[f32]>; 4],
+) -> (BlockSolution, CellTables) {
     let whole = whole::<C>(p);
     if let Some((cost, tuple)) = whole.filter(|&(c, _)| p.b == 4 && c <= split_bound::<C>(p) - BOUND_MARGIN * c.abs()) {
-        return (whole_solution::<C>(p, cost, tuple, h, v), None);
+        return (whole_solution::<C>(p, cost, tuple, h, v), Default::default());
     }
-    solve_exhaustive::<C>(p, whole, h, v, cells)
+    solve_exhaustive::<C>(p, whole, h, v, given)
 }
 
 /// The relative margin by which a 4 x 4 piece must beat [`split_bound`] to skip the quadrants:
@@ -204,30 +213,25 @@ fn solve_exhaustive<const C: usize>(
     whole: Option<(f32, usize)>,
     h: &[u8],
     v: &[u8],
-    cells: Option<&CellTables>,
-) -> (BlockSolution, Option<CellTables>) {
+    given: [Option<&[f32]>; 4],
+) -> (BlockSolution, CellTables) {
     let s = Solver::<C>::new(p);
     let mut out = BlockSolution { cost: 0.0, pieces: Vec::new(), h: h.to_vec(), v: v.to_vec() };
     let n2 = C * C;
-    let mut computed = cells.is_none().then(Vec::new);
-    // The quadrants' cell tables are equally long: n^4 entries (two cross sides) when b = 4, one
-    // when the block is one quadrant.
-    let len = if p.b == 2 { 1 } else { n2 * n2 };
-    let mut quadrant = |i: usize, q: Quadrant| {
-        let given = cells.map(|c| &c.0[i * len..][..len]);
-        s.quadrant(q, given, computed.as_mut())
-    };
+    let mut computed = CellTables::default();
     if p.b == 2 {
         let q = Quadrant { ox: 0, oy: 0 };
-        let mut table = quadrant(0, q);
+        let mut table = s.quadrant(q, given[0], &mut computed[0]);
         out.cost = table.cost[0].0;
         s.set_quadrant(q, &mut table, 0, &mut out);
-        return (out, computed.map(CellTables));
+        return (out, computed);
     }
     let quads =
         [Quadrant { ox: 0, oy: 0 }, Quadrant { ox: 2, oy: 0 }, Quadrant { ox: 0, oy: 2 }, Quadrant { ox: 2, oy: 2 }];
-    let [mut nw, mut ne, mut sw, mut se] = [0, 1, 2, 3].map(|i| quadrant(i, quads[i]));
-    let computed = computed.map(CellTables);
+    let [mut nw, mut ne, mut sw, mut se] = {
+        let [c0, c1, c2, c3] = &mut computed;
+        [(0, c0), (1, c1), (2, c2), (3, c3)].map(|(i, c)| s.quadrant(quads[i], given[i], c))
+    };
     // Cross half-lines: t (NW | NE), r (NE / SE), m (SW | SE), l (NW / SW). Quadrant combos:
     // NW (E = t, S = l), NE (S = r, W = t), SE (N = r, W = m), SW (N = l, E = m).
     let mut a = vec![(f32::INFINITY, 0usize); n2 * n2]; // [l][r] -> min over t
@@ -424,8 +428,8 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
 
     /// The quadrant's cost for every combination of its cross pairs: the better of the 2 x 2
     /// piece (sides uniform) and four cells (the internal cycle minimised exactly, or `given`:
-    /// their errors from [`CellTables`]), the cells' errors appended to `computed` when not given.
-    fn quadrant(&self, q: Quadrant, given: Option<&[f32]>, computed: Option<&mut Vec<f32>>) -> QuadTable {
+    /// their errors from [`CellTables`]), the cells' errors put in `computed` when not given.
+    fn quadrant(&self, q: Quadrant, given: Option<&[f32]>, computed: &mut Option<Vec<f32>>) -> QuadTable {
         let n2 = C * C;
         let cross: Vec<usize> = (0..4).filter(|&d| !self.on_border(q, d)).collect();
         let combos = n2.pow(cross.len() as u32);
@@ -437,10 +441,7 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
             Some(errors) => errors,
             None => {
                 let cells = cycle.insert(self.cell_cycle(q));
-                let computed = computed.expect("a place for the tables computed");
-                let start = computed.len();
-                computed.extend((0..combos).map(|combo| self.cells_cost(cells, &self.pairs(&cross, combo))));
-                &computed[start..]
+                computed.insert((0..combos).map(|combo| self.cells_cost(cells, &self.pairs(&cross, combo))).collect())
             }
         };
         let cost = errors
@@ -994,7 +995,7 @@ mod tests {
             let solver = Solver::<3>::new(&p);
             for (ox, oy) in [(0, 0), (2, 0), (0, 2), (2, 2)] {
                 let q = Quadrant { ox, oy };
-                let table = solver.quadrant(q, None, Some(&mut Vec::new()));
+                let table = solver.quadrant(q, None, &mut None);
                 assert_eq!(table.cost.len(), 81);
                 for (combo, &(cost, _)) in table.cost.iter().enumerate() {
                     let pairs = solver.pairs(&table.cross, combo);
@@ -1026,18 +1027,23 @@ mod tests {
             }
             let p = o.problem();
             let (h, v) = (vec![0u8; 20], vec![0u8; 20]);
-            let split = solve_exhaustive::<3>(&p, None, &h, &v, None).0.cost;
+            let split = solve_exhaustive::<3>(&p, None, &h, &v, [None; 4]).0.cost;
             let bound = split_bound::<3>(&p);
             assert!(bound <= split + 1e-5 * split.abs(), "case {case}: bound {bound} above the best split {split}");
-            assert_eq!(solve(&p, &h, &v), solve_exhaustive::<3>(&p, whole::<3>(&p), &h, &v, None).0, "case {case}");
+            assert_eq!(
+                solve(&p, &h, &v),
+                solve_exhaustive::<3>(&p, whole::<3>(&p), &h, &v, [None; 4]).0,
+                "case {case}"
+            );
             taken += whole::<3>(&p).is_some_and(|(c, _)| c <= bound - BOUND_MARGIN * c.abs()) as usize;
         }
         assert!(taken >= 30, "the shortcut was taken in {taken} of 300 cases");
     }
 
-    /// A step that takes its quadrants' cell tables from an earlier step with the same cells and
-    /// border ([`solve_with`]) returns exactly what it returns computing them, whatever the price
-    /// and the pieces' tables of that earlier step.
+    /// A step that takes a quadrant's cell table from an earlier step with the same costs of that
+    /// quadrant's cells and border edges ([`solve_with`]) returns exactly what it returns
+    /// computing it, whatever else differed: the price, the pieces' tables and the unary costs of
+    /// the other quadrants' border edges.
     #[test]
     fn cell_tables_of_an_earlier_step_give_the_same_solution() {
         let mut rng = ChaCha8Rng::seed_from_u64(33);
@@ -1049,14 +1055,27 @@ mod tests {
             let mut earlier = Owned::random(&mut rng, 3, b, 0);
             earlier.cell = first.cell.clone();
             earlier.counted = first.counted.clone();
-            earlier.unary = first.unary.clone();
-            let Some(tables) = solve_with(&earlier.problem(), &h, &v, None).1 else { continue };
-            let direct = solve_with(&first.problem(), &h, &v, None).0;
-            let (taken, computed) = solve_with(&first.problem(), &h, &v, Some(&tables));
+            let kept: Vec<bool> = (0..(b / 2) * (b / 2)).map(|_| rng.random_bool(0.6)).collect();
+            for (i, _) in kept.iter().enumerate().filter(|(_, k)| **k) {
+                for (side, pos) in quadrant_border(b, i) {
+                    let at = (side * b + pos) * MAX_COLORS;
+                    earlier.unary[at..at + MAX_COLORS].copy_from_slice(&first.unary[at..at + MAX_COLORS]);
+                }
+            }
+            let tables = solve_with(&earlier.problem(), &h, &v, [None; 4]).1;
+            let given: [Option<&[f32]>; 4] =
+                std::array::from_fn(|i| tables[i].as_deref().filter(|_| kept.get(i) == Some(&true)));
+            if given.iter().all(Option::is_none) {
+                continue;
+            }
+            let direct = solve_with(&first.problem(), &h, &v, [None; 4]).0;
+            let (taken, computed) = solve_with(&first.problem(), &h, &v, given);
             assert_eq!(taken, direct, "case {case}");
-            assert!(computed.is_none(), "case {case}: the tables given were computed again");
+            for i in (0..4).filter(|&i| given[i].is_some()) {
+                assert!(computed[i].is_none(), "case {case}: quadrant {i}'s table given was computed again");
+            }
             reused += 1;
         }
-        assert!(reused >= 30, "tables reused in {reused} of 60 cases");
+        assert!(reused >= 20, "tables reused in {reused} of 60 cases");
     }
 }

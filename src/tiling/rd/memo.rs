@@ -1,25 +1,25 @@
-//! What the block steps computed, kept for steps that repeat it: the four-cells tables of a
-//! block step ([`CellTables`]) depend only on the block's cell costs and the unary costs of its
-//! border, not on the price of a piece nor on the pieces' tables. After new dynamic tiles, a refit
-//! or a new price, a descent's first sweep solves every block again, mostly with the same border
-//! as the last time; those steps take the tables from here. The memo changes no result: a slot is
-//! used only for the block and border costs it was computed for, and only with the cell table
-//! it was computed with.
+//! What the block steps computed, kept for steps that repeat it: a quadrant's cell table in a
+//! block step (see [`CellTables`]) depends only on its cells' costs and the unary costs of its
+//! border edges, not on the price of a piece, the pieces' tables or the rest of the block. After
+//! new dynamic tiles, a refit or a new price, a descent's first sweep solves every block again,
+//! mostly with the same borders as the last time, and a block solved again because a neighbour
+//! changed has quadrants that do not touch the change; those quadrants take their tables from
+//! here. The memo changes no result: a table is used only for the quadrant and border costs it
+//! was computed for, and only with the cell table it was computed with.
 
 use std::sync::{Mutex, OnceLock};
 
-use super::block::{BlockProblem, BlockSolution, CellTables, solve_with};
+use super::block::{BlockProblem, BlockSolution, CellTables, MAX_COLORS, quadrant_border, solve_with};
 use super::cells::CellTable;
 
 /// The memory the memo may take at most; beyond it blocks share slots (a block whose slot another
 /// block took computes its tables again).
 const MEMO_BYTES: usize = 64 << 20;
 
-/// One block step's cell tables and the border costs they were computed for.
+/// One block's quadrant tables, each with the border costs it was computed for (as bits).
 struct Slot {
     block: usize,
-    unary: Vec<u32>,
-    tables: CellTables,
+    quadrants: [Option<(Vec<u32>, Vec<f32>)>; 4],
 }
 
 /// The memo of one grid (see the module docs): a slot per block, up to [`MEMO_BYTES`].
@@ -31,7 +31,7 @@ pub struct Memo {
     cells: Mutex<Option<CellTable>>,
     /// Made by the first [`Self::prepare`], which knows the colours.
     slots: OnceLock<Vec<Mutex<Option<Slot>>>>,
-    /// Steps that took their tables from a slot.
+    /// Quadrants that took their tables from a slot.
     #[cfg(test)]
     hits: std::sync::atomic::AtomicUsize,
 }
@@ -54,8 +54,7 @@ impl Memo {
     pub fn prepare(&self, cells: &CellTable) {
         let slots = self.slots.get_or_init(|| {
             let (quadrants, combos) = if self.b == 4 { (4, cells.tuples()) } else { (1, 1) };
-            let unary = 4 * self.b * super::block::MAX_COLORS;
-            let slot = std::mem::size_of::<Slot>() + 4 * (unary + quadrants * combos);
+            let slot = std::mem::size_of::<Slot>() + 4 * quadrants * (2 * 2 * MAX_COLORS + combos);
             (0..self.blocks.min(MEMO_BYTES / slot).max(1)).map(|_| Mutex::new(None)).collect()
         });
         let mut held = self.cells.lock().expect("the memo's lock");
@@ -65,19 +64,35 @@ impl Memo {
         }
     }
 
-    /// [`super::block::solve`] of block `block`'s problem `p`, with the cell tables of its slot
-    /// when they were computed for the same border costs (and keeping those it computes).
+    /// [`super::block::solve`] of block `block`'s problem `p`, each quadrant with the table of its
+    /// slot when that was computed for the same border costs (and keeping those it computes).
     /// [`Self::prepare`] must have been called with the problem's cell table.
     pub fn solve(&self, block: usize, p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
         let slots = self.slots.get().expect("a prepared memo");
         let mut slot = slots[block % slots.len()].lock().expect("a slot's lock");
-        let unary: Vec<u32> = p.unary.iter().map(|u| u.to_bits()).collect();
-        let given = slot.as_ref().filter(|s| s.block == block && s.unary == unary).map(|s| &s.tables);
+        let slot = match &mut *slot {
+            Some(s) if s.block == block => s,
+            other => other.insert(Slot { block, quadrants: Default::default() }),
+        };
+        let quadrants = (p.b / 2) * (p.b / 2);
+        let keys: Vec<Vec<u32>> = (0..quadrants)
+            .map(|i| {
+                let border = quadrant_border(p.b, i).into_iter();
+                border
+                    .flat_map(|(side, pos)| &p.unary[(side * p.b + pos) * MAX_COLORS..][..p.n])
+                    .map(|u| u.to_bits())
+                    .collect()
+            })
+            .collect();
+        let given: [Option<&[f32]>; 4] = std::array::from_fn(|i| {
+            let held = slot.quadrants[i].as_ref().filter(|(key, _)| i < quadrants && *key == keys[i]);
+            held.map(|(_, table)| table.as_slice())
+        });
         #[cfg(test)]
-        self.hits.fetch_add(given.is_some() as usize, std::sync::atomic::Ordering::Relaxed);
-        let (solution, computed) = solve_with(p, h, v, given);
-        if let Some(tables) = computed {
-            *slot = Some(Slot { block, unary, tables });
+        self.hits.fetch_add(given.iter().flatten().count(), std::sync::atomic::Ordering::Relaxed);
+        let (solution, computed): (BlockSolution, CellTables) = solve_with(p, h, v, given);
+        for (i, table) in computed.into_iter().enumerate().filter_map(|(i, t)| Some((i, t?))) {
+            slot.quadrants[i] = Some((keys[i].clone(), table));
         }
         solution
     }
