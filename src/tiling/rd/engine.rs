@@ -18,6 +18,9 @@ use crate::tiling::{
 const MAX_SWEEPS: usize = 12;
 /// Stop once a sweep lowers the objective by less than this fraction of it.
 const MIN_GAIN: f64 = 1e-4;
+/// A pass of strip moves that lowers the objective by less than this fraction of it is undone,
+/// and the descent's later sweeps go without them (see [`Engine::descend`]).
+const STRIP_GAIN: f64 = 1e-7;
 
 /// Which types a tiling may use: `set.elementary[i]` and `set.combined[i]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -84,13 +87,17 @@ impl<'a> Engine<'a> {
     }
 
     /// Minimises the objective from `s` by block steps and strip moves (see the module docs);
-    /// ends after the sweep in progress once `stop` asks.
+    /// ends after the sweep in progress once `stop` asks. A pass of strip moves that does not
+    /// lower the objective is undone and the later sweeps go without them: after the block steps
+    /// it mostly only trades ties (edges of equal cost), which would send the block steps round
+    /// again for nothing.
     pub fn descend(&self, s: &mut State, lambda: f32, stop: &Stop) {
         let pad = self.pad;
         let (across, down) = (pad.cols / pad.block, pad.rows / pad.block);
         let t = self.tables();
         let mut dirty = vec![true; across * down];
         let mut before = self.objective(s, lambda);
+        let mut strips = true;
         for _ in (0..MAX_SWEEPS).take_while(|_| !stop.requested()) {
             for phase in 0..4 {
                 let (px, py) = (phase % 2, phase / 2);
@@ -102,15 +109,23 @@ impl<'a> Engine<'a> {
                     mark_around(&mut dirty, across, down, b % across, b / across);
                 }
             }
-            let old = s.edges.clone();
-            s.edges = optimize_edges(
-                &PaddedCost { pad, table: &self.cells },
-                self.set.colors(),
-                Some(&self.constraints(s)),
-                std::mem::replace(&mut s.edges, EdgeGrid::new(0, 0)),
-                &OptimizeOptions { max_sweeps: 2, min_gain: 1e-3 },
-            );
-            self.mark_edge_changes(&old, &s.edges, &mut dirty);
+            if strips {
+                let old = s.edges.clone();
+                let blocks_done = self.objective(s, lambda);
+                s.edges = optimize_edges(
+                    &PaddedCost { pad, table: &self.cells },
+                    self.set.colors(),
+                    Some(&self.constraints(s)),
+                    std::mem::replace(&mut s.edges, EdgeGrid::new(0, 0)),
+                    &OptimizeOptions { max_sweeps: 2, min_gain: 1e-3 },
+                );
+                if self.objective(s, lambda) < blocks_done * (1.0 - STRIP_GAIN) {
+                    self.mark_edge_changes(&old, &s.edges, &mut dirty);
+                } else {
+                    s.edges = old;
+                    strips = false;
+                }
+            }
             let after = self.objective(s, lambda);
             let gain = before - after;
             before = after;
