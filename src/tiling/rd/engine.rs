@@ -8,7 +8,7 @@ use super::state::{Piece, State, Tables, tuple_index};
 use crate::density::{DensityMap, Mapping};
 use crate::plan::{Placement, Plan};
 use crate::tile::rotate_square;
-use crate::tileset::TileSet;
+use crate::tileset::{CombinedTile, TileSet};
 use crate::tiling::perceived::{Objective, refine_perceived};
 use crate::tiling::{
     Constraints, EdgeGrid, FREE, OptimizeOptions, Stop, combined_type, elementary_type, finish_plan, optimize_edges,
@@ -57,6 +57,24 @@ impl<'a> Engine<'a> {
             (sizes.contains(&k) && pad.block >= k).then(|| PieceTable::new(&set, pad, k, &allowed.combined)).flatten()
         };
         let (two, four) = (table(2), table(4));
+        Engine { set, pad, allowed, cells, two, four }
+    }
+
+    /// This engine with `tiles` added to its set, allowed: the tables of the tiles it has are
+    /// kept, and only the new tiles' errors computed (the same tables as [`Self::new`] makes).
+    pub fn with_tiles(self, tiles: Vec<CombinedTile>, sizes: &[usize]) -> Self {
+        let Engine { mut set, pad, mut allowed, cells, two, four } = self;
+        let from = set.combined.len();
+        allowed.combined.extend(tiles.iter().map(|_| true));
+        set.combined.extend(tiles);
+        let table = |old: Option<PieceTable>, k: usize| {
+            if sizes.contains(&k) && pad.block >= k {
+                PieceTable::extended(old, &set, pad, k, &allowed.combined, from)
+            } else {
+                old
+            }
+        };
+        let (two, four) = (table(two, 2), table(four, 4));
         Engine { set, pad, allowed, cells, two, four }
     }
 
@@ -315,8 +333,8 @@ impl Engine<'_> {
 
 /// The dynamic tiles of a plan as combined tiles of `set` (each cell's variant recognised by its
 /// shape), for warm-starting from the psi pipeline's plans.
-pub fn dynamic_tiles(set: &TileSet, plan: &Plan) -> Vec<crate::tileset::CombinedTile> {
-    use crate::tileset::{CombinedTile, Origin};
+pub fn dynamic_tiles(set: &TileSet, plan: &Plan) -> Vec<CombinedTile> {
+    use crate::tileset::Origin;
     plan.tile_types
         .iter()
         .filter(|t| t.origin == "dynamic")

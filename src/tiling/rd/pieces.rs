@@ -37,10 +37,41 @@ impl PieceTable {
     /// The table of the allowed (`allowed[i]` for `set.combined[i]`) tiles of side `k`; `None`
     /// when there are none.
     pub fn new(set: &TileSet, pad: &Padded, k: usize, allowed: &[bool]) -> Option<Self> {
-        let candidates: Vec<Candidate> = set
-            .combined
+        let candidates = Self::candidates(set, k, allowed, 0);
+        if candidates.is_empty() {
+            return None;
+        }
+        let tuples = set.colors().pow(4);
+        let (across, down) = (pad.cols / k, pad.rows / k);
+        let mut table = PieceTable { k, across, tuples, candidates, best: vec![f32::INFINITY; across * down * tuples] };
+        table.lower(pad, 0);
+        Some(table)
+    }
+
+    /// `table` with the allowed tiles of `set.combined[from..]` added (the tiles before them
+    /// unchanged since it was made): the same table as [`Self::new`] makes, computing only
+    /// the new candidates' errors.
+    pub fn extended(
+        table: Option<Self>,
+        set: &TileSet,
+        pad: &Padded,
+        k: usize,
+        allowed: &[bool],
+        from: usize,
+    ) -> Option<Self> {
+        let Some(mut table) = table else { return Self::new(set, pad, k, allowed) };
+        let first = table.candidates.len();
+        table.candidates.extend(Self::candidates(set, k, allowed, from));
+        table.lower(pad, first);
+        Some(table)
+    }
+
+    /// The allowed tiles of side `k` from `set.combined[from..]`, each in its four rotations.
+    fn candidates(set: &TileSet, k: usize, allowed: &[bool], from: usize) -> Vec<Candidate> {
+        set.combined
             .iter()
             .enumerate()
+            .skip(from)
             .filter(|(i, t)| t.k == k && allowed[*i])
             .flat_map(|(i, t)| {
                 (0..4u8).map(move |r| Candidate {
@@ -50,18 +81,16 @@ impl PieceTable {
                     density: rotate_square(&t.density, k, r).iter().map(|&d| d as f32).collect(),
                 })
             })
-            .collect();
-        if candidates.is_empty() {
-            return None;
-        }
-        let tuples = set.colors().pow(4);
-        let (across, down) = (pad.cols / k, pad.rows / k);
-        let mut table = PieceTable { k, across, tuples, candidates, best: Vec::new() };
-        let mut best = vec![f32::INFINITY; across * down * tuples];
-        best.par_chunks_mut(tuples).enumerate().for_each(|(sp, row)| {
-            let (i, j) = (sp % across, sp / across);
-            if let Some(patch) = table.patch(pad, i, j) {
-                for c in &table.candidates {
+            .collect()
+    }
+
+    /// Lowers every superpixel's best errors to those of the candidates from `first` on.
+    fn lower(&mut self, pad: &Padded, first: usize) {
+        let mut best = std::mem::take(&mut self.best);
+        best.par_chunks_mut(self.tuples).enumerate().for_each(|(sp, row)| {
+            let (i, j) = (sp % self.across, sp / self.across);
+            if let Some(patch) = self.patch(pad, i, j) {
+                for c in &self.candidates[first..] {
                     let e = error(&patch, &c.density);
                     if e < row[c.tuple] {
                         row[c.tuple] = e;
@@ -69,8 +98,7 @@ impl PieceTable {
                 }
             }
         });
-        table.best = best;
-        Some(table)
+        self.best = best;
     }
 
     /// The targets of superpixel (i, j), or `None` when a piece may not cover it.
@@ -128,5 +156,38 @@ impl PieceTable {
             }
         }
         row
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::density::DensityMap;
+    use crate::tileset::TileSetParams;
+    use crate::tileset::generate::Generator;
+
+    /// A table extended by tiles is the table of all the tiles: the same candidates in the same
+    /// order and the same best errors, with some tiles not allowed, for both sizes.
+    #[test]
+    fn an_extended_table_is_the_table_of_all_tiles() {
+        let mut set = TileSet::build(TileSetParams::default()).unwrap();
+        set.add_rcs(&[4, 2], Generator::Exact, 0);
+        let (cols, rows) = (13, 10);
+        let density = (0..cols * rows).map(|i| ((i * 37 % 101) as f32 / 100.0).clamp(0.0, 1.0)).collect();
+        let pad = Padded::new(&DensityMap::new(cols, rows, density), 4, None);
+        let allowed: Vec<bool> = (0..set.combined.len()).map(|i| i % 3 != 1).collect();
+        for k in [2, 4] {
+            let all = PieceTable::new(&set, &pad, k, &allowed).unwrap();
+            for from in [0, set.combined.len() / 3, set.combined.len() - 5] {
+                let mut first = set.clone();
+                first.combined.truncate(from);
+                let start = PieceTable::new(&first, &pad, k, &allowed[..from]);
+                let extended = PieceTable::extended(start, &set, &pad, k, &allowed, from).unwrap();
+                let key =
+                    |t: &PieceTable| t.candidates.iter().map(|c| (c.tile, c.rotation, c.tuple)).collect::<Vec<_>>();
+                assert_eq!(key(&extended), key(&all), "k {k}, from {from}");
+                assert_eq!(extended.best, all.best, "k {k}, from {from}");
+            }
+        }
     }
 }

@@ -565,10 +565,7 @@ impl Search<'_> {
             taken.insert(t.id.clone());
         }
         let added = new.len();
-        let engine_pad = engine.pad;
-        let mut set = engine.set;
-        set.combined.extend(new);
-        let engine = Engine::new(set.clone(), engine_pad, Allowed::all(&set), &opts.sizes);
+        let engine = engine.with_tiles(new, &opts.sizes);
         engine.descend(&mut s, lambda, &self.opts.stop);
         (engine, s, added)
     }
