@@ -88,8 +88,14 @@ impl CellTable {
 
     /// [`Self::cost`] of every tuple into `out` (colours^4 long).
     pub fn costs(&self, t: f32, out: &mut [f32]) {
-        for (o, d) in out.iter_mut().zip(self.dens.chunks_exact(self.variants)) {
-            *o = d.iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs()));
+        match self.variants {
+            // One variant a class (the default set): a loop the compiler vectorises.
+            1 => out.iter_mut().zip(&self.dens).for_each(|(o, &d)| *o = (t - d).abs()),
+            v => {
+                for (o, d) in out.iter_mut().zip(self.dens.chunks_exact(v)) {
+                    *o = d.iter().fold(f32::INFINITY, |best, &d| best.min((t - d).abs()));
+                }
+            }
         }
     }
 
