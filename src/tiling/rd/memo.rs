@@ -12,17 +12,18 @@ use std::sync::{Mutex, OnceLock};
 use super::block::{BlockProblem, BlockSolution, CellTables, MAX_COLORS, quadrant_border, solve_with};
 use super::cells::CellTable;
 
-/// The memory the memo may take at most; beyond it blocks share slots (a block whose slot another
-/// block took computes its tables again).
+/// The memory the memo may take at most: the blocks beyond the slots it holds (in raster order)
+/// compute their tables every time.
 const MEMO_BYTES: usize = 64 << 20;
 
 /// One block's quadrant tables, each with the border costs it was computed for (as bits).
+#[derive(Default)]
 struct Slot {
-    block: usize,
     quadrants: [Option<(Vec<u32>, Vec<f32>)>; 4],
 }
 
-/// The memo of one grid (see the module docs): a slot per block, up to [`MEMO_BYTES`].
+/// The memo of one grid (see the module docs): a slot per block, for as many blocks as
+/// [`MEMO_BYTES`] holds.
 pub struct Memo {
     blocks: usize,
     /// Block side.
@@ -30,7 +31,7 @@ pub struct Memo {
     /// The elementary cells' table the slots were computed with.
     cells: Mutex<Option<CellTable>>,
     /// Made by the first [`Self::prepare`], which knows the colours.
-    slots: OnceLock<Vec<Mutex<Option<Slot>>>>,
+    slots: OnceLock<Vec<Mutex<Slot>>>,
     /// Quadrants that took their tables from a slot.
     #[cfg(test)]
     hits: std::sync::atomic::AtomicUsize,
@@ -55,11 +56,11 @@ impl Memo {
         let slots = self.slots.get_or_init(|| {
             let (quadrants, combos) = if self.b == 4 { (4, cells.tuples()) } else { (1, 1) };
             let slot = std::mem::size_of::<Slot>() + 4 * quadrants * (2 * 2 * MAX_COLORS + combos);
-            (0..self.blocks.min(MEMO_BYTES / slot).max(1)).map(|_| Mutex::new(None)).collect()
+            (0..self.blocks.min(MEMO_BYTES / slot).max(1)).map(|_| Mutex::default()).collect()
         });
         let mut held = self.cells.lock().expect("the memo's lock");
         if held.as_ref() != Some(cells) {
-            slots.iter().for_each(|s| *s.lock().expect("a slot's lock") = None);
+            slots.iter().for_each(|s| *s.lock().expect("a slot's lock") = Slot::default());
             *held = Some(cells.clone());
         }
     }
@@ -69,11 +70,8 @@ impl Memo {
     /// [`Self::prepare`] must have been called with the problem's cell table.
     pub fn solve(&self, block: usize, p: &BlockProblem, h: &[u8], v: &[u8]) -> BlockSolution {
         let slots = self.slots.get().expect("a prepared memo");
-        let mut slot = slots[block % slots.len()].lock().expect("a slot's lock");
-        let slot = match &mut *slot {
-            Some(s) if s.block == block => s,
-            other => other.insert(Slot { block, quadrants: Default::default() }),
-        };
+        let Some(slot) = slots.get(block) else { return solve_with(p, h, v, [None; 4]).0 };
+        let mut slot = slot.lock().expect("a slot's lock");
         let quadrants = (p.b / 2) * (p.b / 2);
         let keys: Vec<Vec<u32>> = (0..quadrants)
             .map(|i| {
