@@ -21,6 +21,16 @@ pub fn check_grid(cols: usize, rows: usize, limit: u64) -> Result<(), Error> {
     check_memory(&format!("a tiling of {cols} x {rows} cells"), need, limit)
 }
 
+/// What the rate-distortion tiler keeps per cell (1000 x 1000 cells took 379 MB on the
+/// reference machine, the block steps' memo of 64 MiB included: 379 bytes a cell; rounded up).
+pub const RD_TILING_BYTES_PER_CELL: u64 = 512;
+
+/// Fails when a rate-distortion tiling of `cols x rows` cells would need more than `limit` bytes.
+pub fn check_rd_grid(cols: usize, rows: usize, limit: u64) -> Result<(), Error> {
+    let need = product(&[cols as u64, rows as u64, RD_TILING_BYTES_PER_CELL]);
+    check_memory(&format!("a rate-distortion tiling of {cols} x {rows} cells"), need, limit)
+}
+
 /// Parses a size in bytes: a number with an optional `K`, `M`, `G` or `T` (powers of 1024).
 pub fn parse_memory(s: &str) -> Result<u64, Invalid> {
     let t = s.trim();

@@ -213,6 +213,8 @@ fn absurd_numbers_are_refused_before_any_work() {
     };
     tile(&["--cols", "12", "--export", "--tile-mm", "1e308"], "--tile-mm 1e308 is over");
     tile(&["--cols", "8192", "--rows", "8192"], "a tiling of 8192 x 8192 cells needs about 8.0 GB");
+    // Within the limit for the psi pipeline, not for the rate-distortion tiler (the default).
+    tile(&["--cols", "3000", "--rows", "3000"], "a rate-distortion tiling of 3000 x 3000 cells needs about 4.3 GB");
     tile(&["--cols", "67108864", "--rows", "1"], "--max-memory");
     tile(&["--cols", "10", "--colors", "6"], "4x4 tiles for 6 colours would take about");
     tile(&["--cols", "10", "--sizes", "1,2,4,8"], "8x8 tiles for 3 colours would take about");

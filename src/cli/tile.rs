@@ -15,7 +15,7 @@ use super::stages::stage;
 use super::tileset::TileSetOpts;
 use wangfab::density::{Mapping, density_map};
 use wangfab::export::{Staged, check_writable};
-use wangfab::limits::number;
+use wangfab::limits::{check_rd_grid, number};
 use wangfab::plan::validate;
 use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::rd::{Aim, LAMBDA_MAX, tile_rd};
@@ -125,6 +125,9 @@ pub fn run(args: TileArgs) -> anyhow::Result<ExitCode> {
     let mut times = Vec::new();
     let (field, rows) = stage(&mut times, "load", || args.grid.load())?;
     let engine = args.multiscale.engine(args.psi);
+    if engine == Engine::Rd {
+        check_rd_grid(args.grid.cols, rows, args.grid.memory.max_memory)?;
+    }
     if engine != Engine::Rd && args.lambda.is_some() {
         anyhow::bail!("--lambda prices pieces for --strategy rd, not {engine:?}");
     }

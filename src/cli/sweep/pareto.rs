@@ -11,6 +11,7 @@ use crate::cli::multiscale::Engine;
 use crate::cli::tile::{missed_by_psi, variants_for};
 use wangfab::density::{Mapping, RangeMode, density_map};
 use wangfab::export::{ParetoCurve, Staged, write_pareto_plot};
+use wangfab::limits::check_rd_grid;
 use wangfab::plan::Plan;
 use wangfab::tileset::TileSetParams;
 use wangfab::tiling::rd::{Aim, least_pieces, tile_rd};
@@ -32,6 +33,7 @@ pub fn run(args: &SweepArgs, types: Option<&[usize]>, pieces: &[usize]) -> anyho
         anyhow::bail!("--types {:?} must list budgets of at least 1 type", types.unwrap_or_default());
     }
     let (field, rows) = args.grid.load()?;
+    check_rd_grid(args.grid.cols, rows, args.grid.memory.max_memory)?;
     let engine = args.multiscale.engine(None);
     let opts = args.multiscale.options(&args.tileset, 0.0, args.grid.cols, rows)?;
     let p_min = least_pieces(args.grid.cols, rows, &opts.sizes, opts.keep_fine.as_deref());
