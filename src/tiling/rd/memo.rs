@@ -100,11 +100,10 @@ impl Memo {
 mod tests {
     use super::super::cells::Padded;
     use super::super::engine::{Allowed, Engine};
-    use crate::density::DensityMap;
     use crate::tileset::generate::Generator;
     use crate::tileset::{TileSet, TileSetParams};
     use crate::tiling::Stop;
-    use rand::{RngExt, SeedableRng};
+    use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
     /// Descents on a grid whose memo holds the steps of descents at other prices, with other
@@ -115,14 +114,7 @@ mod tests {
         let mut set = TileSet::build(TileSetParams::default()).unwrap();
         set.add_rcs(&[4, 2], Generator::Exact, 0);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let (cols, rows) = (22, 18);
-        let density: Vec<f32> = (0..cols * rows)
-            .map(|i| {
-                let smooth = 0.5 + 0.4 * ((i % cols) as f32 * 0.4).sin() * ((i / cols) as f32 * 0.3).cos();
-                (0.8 * smooth + 0.2 * rng.random::<f32>()).clamp(0.0, 1.0)
-            })
-            .collect();
-        let map = DensityMap::new(cols, rows, density);
+        let map = super::super::smooth_map(&mut rng, 22, 18, (0.4, 0.3));
         let sizes = [1, 2, 4];
         let used = Padded::new(&map, 4, None);
         // Every other combined tile, and all of them.

@@ -64,3 +64,21 @@ pub fn least_pieces(cols: usize, rows: usize, sizes: &[usize], keep_fine: Option
     }
     pieces
 }
+
+/// A random density map for the tests: 0.5 + 0.4 sin(fx col) cos(fy row), mixed 4:1 with noise.
+#[cfg(test)]
+fn smooth_map(
+    rng: &mut rand_chacha::ChaCha8Rng,
+    cols: usize,
+    rows: usize,
+    (fx, fy): (f32, f32),
+) -> crate::density::DensityMap {
+    use rand::RngExt;
+    let density = (0..cols * rows)
+        .map(|i| {
+            let smooth = 0.5 + 0.4 * ((i % cols) as f32 * fx).sin() * ((i / cols) as f32 * fy).cos();
+            (0.8 * smooth + 0.2 * rng.random::<f32>()).clamp(0.0, 1.0)
+        })
+        .collect();
+    crate::density::DensityMap::new(cols, rows, density)
+}

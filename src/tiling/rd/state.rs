@@ -403,11 +403,10 @@ impl State {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::density::DensityMap;
     use crate::tileset::generate::Generator;
     use crate::tileset::{TileSet, TileSetParams, rotate};
     use crate::tiling::rd::engine::{Allowed, Engine};
-    use rand::{RngExt, SeedableRng};
+    use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
     /// Every combined piece's unit edges carry one colour per side, those of its tile as laid.
@@ -440,14 +439,7 @@ mod tests {
         for case in 0..6 {
             // Blocks of 4 (sizes 1, 2, 4), and blocks of 2 where a 2x2 piece fills its block.
             let sizes: &[usize] = if case < 4 { &[1, 2, 4] } else { &[1, 2] };
-            let (cols, rows) = (14 + case, 10 + 2 * case);
-            let density: Vec<f32> = (0..cols * rows)
-                .map(|i| {
-                    let smooth = 0.5 + 0.4 * ((i % cols) as f32 * 0.5).sin() * ((i / cols) as f32 * 0.4).cos();
-                    (0.8 * smooth + 0.2 * rng.random::<f32>()).clamp(0.0, 1.0)
-                })
-                .collect();
-            let map = DensityMap::new(cols, rows, density);
+            let map = super::super::smooth_map(&mut rng, 14 + case, 10 + 2 * case, (0.5, 0.4));
             let pad = Padded::new(&map, sizes.iter().copied().max().unwrap(), None);
             let engine = Engine::new(set.clone(), &pad, Allowed::all(&set), sizes);
             let mut s = engine.best_uniform().unwrap();
