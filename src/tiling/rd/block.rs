@@ -435,7 +435,8 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
         let combos = n2.pow(cross.len() as u32);
         let piece = self.piece_table(q, &cross);
         let (tl, tr, bl, br) = self.cell_ids(q);
-        let price: f32 = [tl, tr, bl, br].iter().map(|&c| price(self.p, c)).sum();
+        // What the four cells pay as pieces, whatever their edges.
+        let paid: f32 = [tl, tr, bl, br].iter().map(|&c| price(self.p, c)).sum();
         let mut cycle = None;
         let errors = match given {
             Some(errors) => errors,
@@ -448,7 +449,7 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
             .iter()
             .enumerate()
             .map(|(combo, &e)| {
-                let cells = e + price;
+                let cells = e + paid;
                 match Self::uniform_code(&cross, &self.pairs(&cross, combo)).and_then(|code| piece[code]) {
                     Some((c, _)) if c <= cells => (c, true),
                     _ => (cells, false),
