@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::block::{BlockProblem, BlockSolution, MAX_COLORS, solve};
+use super::block::{BlockProblem, BlockSolution, MAX_COLORS};
 use super::cells::{CellTable, Padded};
 use super::pieces::PieceTable;
 use crate::tiling::EdgeGrid;
@@ -380,7 +380,11 @@ impl State {
         let (owned, _) = self.problem(t, b, false);
         let mut problem = owned.as_problem(t, lambda);
         let (h, v) = self.local_edges(t.pad, b);
-        let Some(tile) = without else { return solve(&problem, &h, &v).cost };
+        // The quadrants' cell tables do not depend on the pieces' tables: the memo has them
+        // from the descent, whichever tile is left out.
+        let memo = &t.pad.memo;
+        memo.prepare(t.cells);
+        let Some(tile) = without else { return memo.solve(b, &problem, &h, &v).cost };
         let bs = t.pad.block;
         let quads: Vec<Vec<f32>> = match t.two {
             Some(two) => (0..(bs / 2) * (bs / 2))
@@ -396,7 +400,7 @@ impl State {
             *slot = Some(q);
         }
         problem.whole = whole.as_deref();
-        solve(&problem, &h, &v).cost
+        memo.solve(b, &problem, &h, &v).cost
     }
 }
 
