@@ -17,8 +17,7 @@ pub const TILING_BYTES_PER_CELL: u64 = 128;
 
 /// Fails when a `cols x rows` tiling would need more than `limit` bytes.
 pub fn check_grid(cols: usize, rows: usize, limit: u64) -> Result<(), Error> {
-    let need = product(&[cols as u64, rows as u64, TILING_BYTES_PER_CELL]);
-    check_memory(&format!("a tiling of {cols} x {rows} cells"), need, limit)
+    check_cells("a tiling", cols, rows, TILING_BYTES_PER_CELL, limit)
 }
 
 /// What the rate-distortion tiler keeps per cell (1000 x 1000 cells took 379 MB on the
@@ -27,8 +26,14 @@ pub const RD_TILING_BYTES_PER_CELL: u64 = 512;
 
 /// Fails when a rate-distortion tiling of `cols x rows` cells would need more than `limit` bytes.
 pub fn check_rd_grid(cols: usize, rows: usize, limit: u64) -> Result<(), Error> {
-    let need = product(&[cols as u64, rows as u64, RD_TILING_BYTES_PER_CELL]);
-    check_memory(&format!("a rate-distortion tiling of {cols} x {rows} cells"), need, limit)
+    check_cells("a rate-distortion tiling", cols, rows, RD_TILING_BYTES_PER_CELL, limit)
+}
+
+/// Fails when `what` of `cols x rows` cells at `per_cell` bytes a cell would need more than
+/// `limit` bytes.
+fn check_cells(what: &str, cols: usize, rows: usize, per_cell: u64, limit: u64) -> Result<(), Error> {
+    let need = product(&[cols as u64, rows as u64, per_cell]);
+    check_memory(&format!("{what} of {cols} x {rows} cells"), need, limit)
 }
 
 /// Parses a size in bytes: a number with an optional `K`, `M`, `G` or `T` (powers of 1024).

@@ -437,25 +437,30 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
         let (tl, tr, bl, br) = self.cell_ids(q);
         // What the four cells pay as pieces, whatever their edges.
         let paid: f32 = [tl, tr, bl, br].iter().map(|&c| price(self.p, c)).sum();
-        let mut cycle = None;
-        let errors = match given {
-            Some(errors) => errors,
-            None => {
-                let cells = cycle.insert(self.cell_cycle(q));
-                computed.insert((0..combos).map(|combo| self.cells_cost(cells, &self.pairs(&cross, combo))).collect())
-            }
-        };
-        let cost = errors
-            .iter()
-            .enumerate()
-            .map(|(combo, &e)| {
+        // The cells' cycle and the errors it gives, unless the errors are given.
+        let mut cells = given.is_none().then(|| (self.cell_cycle(q), Vec::with_capacity(combos)));
+        let cost = (0..combos)
+            .map(|combo| {
+                let pairs = self.pairs(&cross, combo);
+                let e = match &mut cells {
+                    Some((cycle, errors)) => {
+                        let e = self.cells_cost(cycle, &pairs);
+                        errors.push(e);
+                        e
+                    }
+                    None => given.expect("the errors are given when no cycle is built")[combo],
+                };
                 let cells = e + paid;
-                match Self::uniform_code(&cross, &self.pairs(&cross, combo)).and_then(|code| piece[code]) {
+                match Self::uniform_code(&cross, &pairs).and_then(|code| piece[code]) {
                     Some((c, _)) if c <= cells => (c, true),
                     _ => (cells, false),
                 }
             })
             .collect();
+        let cycle = cells.map(|(cycle, errors)| {
+            *computed = Some(errors);
+            cycle
+        });
         QuadTable { cross, cost, cycle, piece }
     }
 

@@ -127,7 +127,7 @@ impl<'a> Engine<'a> {
                     mark_around(&mut dirty, across, down, b % across, b / across);
                 }
             }
-            if strips {
+            let after = if strips {
                 let old = s.edges.clone();
                 let blocks_done = self.objective(s, lambda);
                 s.edges = optimize_edges(
@@ -137,14 +137,18 @@ impl<'a> Engine<'a> {
                     std::mem::replace(&mut s.edges, EdgeGrid::new(0, 0)),
                     &OptimizeOptions { max_sweeps: 2, min_gain: 1e-3 },
                 );
-                if self.objective(s, lambda) < blocks_done * (1.0 - STRIP_GAIN) {
+                let stripped = self.objective(s, lambda);
+                if stripped < blocks_done * (1.0 - STRIP_GAIN) {
                     self.mark_edge_changes(&old, &s.edges, &mut dirty);
+                    stripped
                 } else {
                     s.edges = old;
                     strips = false;
+                    blocks_done
                 }
-            }
-            let after = self.objective(s, lambda);
+            } else {
+                self.objective(s, lambda)
+            };
             let gain = before - after;
             before = after;
             if gain <= MIN_GAIN * after || !dirty.iter().any(|&d| d) {

@@ -73,7 +73,7 @@ impl Memo {
         let Some(slot) = slots.get(block) else { return solve_with(p, h, v, [None; 4]).0 };
         let mut slot = slot.lock().expect("a slot's lock");
         let quadrants = (p.b / 2) * (p.b / 2);
-        let keys: Vec<Vec<u32>> = (0..quadrants)
+        let mut keys: Vec<Vec<u32>> = (0..quadrants)
             .map(|i| {
                 let border = quadrant_border(p.b, i).into_iter();
                 border
@@ -90,7 +90,7 @@ impl Memo {
         self.hits.fetch_add(given.iter().flatten().count(), std::sync::atomic::Ordering::Relaxed);
         let (solution, computed): (BlockSolution, CellTables) = solve_with(p, h, v, given);
         for (i, table) in computed.into_iter().enumerate().filter_map(|(i, t)| Some((i, t?))) {
-            slot.quadrants[i] = Some((keys[i].clone(), table));
+            slot.quadrants[i] = Some((std::mem::take(&mut keys[i]), table));
         }
         solution
     }
