@@ -11,14 +11,64 @@
 
 use super::{Problem, boundary};
 
-/// A path cost no colouring reaches: the cells past the threshold cost this, and every path with
-/// such a cell stays at or above it (real costs stay far below: at most 64 cells of at most
-/// `u32::MAX` each, under 2^38).
-const UNREACHED: u64 = 1 << 48;
-
 /// The bits of a search key below the path cost: the predecessor's place in its group (`w n + h`,
 /// under n^2 <= 64), so that the least key is the least cost from the lowest predecessor.
 const TIE_BITS: u32 = 8;
+
+/// A path's cost with its predecessor's place in the low [`TIE_BITS`] (see [`search`]): `u32`
+/// where every path's cost fits (the generator's cell errors, at most 4095 a cell), else `u64`.
+/// From [`Key::LIMIT`] on a path is unreachable: the cells past a threshold cost that, and the
+/// costs are clamped to it after each cell, so that two of them add without overflow.
+trait Key: Copy + Ord + std::ops::Add<Output = Self> {
+    /// The least cost of an unreachable path.
+    const LIMIT: u64;
+    const MAX: Self;
+    /// The key of a cost (at most [`Key::LIMIT`]) and place.
+    fn key(cost: u64, place: usize) -> Self;
+    fn cost(self) -> u64;
+    fn place(self) -> usize;
+    /// The key without its place, the cost clamped to [`Key::LIMIT`].
+    fn path(self) -> Self;
+}
+
+impl Key for u32 {
+    const LIMIT: u64 = 1 << 21;
+    const MAX: Self = u32::MAX;
+    fn key(cost: u64, place: usize) -> Self {
+        ((cost as u32) << TIE_BITS) | place as u32
+    }
+    fn cost(self) -> u64 {
+        (self >> TIE_BITS) as u64
+    }
+    fn place(self) -> usize {
+        (self & TIE_MASK as u32) as usize
+    }
+    #[inline]
+    fn path(self) -> Self {
+        (self & !(TIE_MASK as u32)).min((Self::LIMIT as u32) << TIE_BITS)
+    }
+}
+
+impl Key for u64 {
+    const LIMIT: u64 = 1 << 48;
+    const MAX: Self = u64::MAX;
+    fn key(cost: u64, place: usize) -> Self {
+        (cost << TIE_BITS) | place as u64
+    }
+    fn cost(self) -> u64 {
+        self >> TIE_BITS
+    }
+    fn place(self) -> usize {
+        (self & TIE_MASK) as usize
+    }
+    #[inline]
+    fn path(self) -> Self {
+        (self & !TIE_MASK).min(Self::LIMIT << TIE_BITS)
+    }
+}
+
+/// The place bits of a key.
+const TIE_MASK: u64 = (1 << TIE_BITS) - 1;
 
 /// The frontier states' digit weights (`n^d`, d in 0..=k: digit d < k is the edge below column
 /// d of the cells done, digit k the west edge of the next cell) and the path's start (every
@@ -31,35 +81,37 @@ fn frontier(k: usize, n: usize, sides: [u8; 4]) -> (Vec<usize>, usize, usize) {
     (pow, start, end)
 }
 
-/// Each cell's step onto each state, at `cell * states + s`: its predecessor's place in the
-/// state's group (`w n + h`, see [`search`]) and its choice (`east n + south`).
-struct Back {
-    place: Vec<u8>,
-    choice: Vec<u8>,
-}
-
-/// One cell's step of the path search (see [`search`]): its choices (east, south), each
-/// choice's successor offset within a group, each group member's offset from the group's base
-/// (at `place = w n + h`, for the member with north edge h and west edge w), and the cell's cost
-/// of each member and choice, `cost[place * choices + t]`.
+/// One cell's step of the path search (see [`search`]): its choices (east, south), where each
+/// member of each group comes from in the layer before (`from[place * groups + g]`, see
+/// [`Steps`]), and the cell's cost of each member and choice, `cost[place * choices + t]`.
 struct CellStep {
     choices: Vec<(usize, usize)>,
-    offsets: Vec<usize>,
-    members: Vec<usize>,
+    from: Vec<u32>,
     cost: Vec<u32>,
 }
 
 /// The steps of the path searches over a k x k tile with `n` colours and sides `sides` (north,
 /// east, south, west), each cell costing `err[cell][tuple index]`: built once, for the several
-/// searches (thresholds) of one tile, with the frontier's digit weights, start and end state
-/// (see [`frontier`]).
+/// searches (thresholds) of one tile.
+///
+/// A cell's step reads two digits of the frontier state (the edge above it and the edge to its
+/// west) and writes two (its south and east edges); the others pass through. So the states are
+/// visited in groups that share the untouched digits (the states whose two read digits are 0 are
+/// the groups' bases): each group's `n^2` members (place `w n + h` for north edge h and west
+/// edge w) step onto the same `n^2` (or fewer) successors, one per choice. A cell's layer holds
+/// its successors at `t * groups + g` (choice t, group g), and the next cell gathers its members
+/// from there (`from`; the first cell from the start layer, which is indexed by state). Slot
+/// `states` of every layer is unreachable, for the states a cell does not reach (a last column
+/// fixes the east edge). `end` is the end state's slot in the last layer; `narrow`, whether
+/// every path's cost fits a `u32` key.
 pub(crate) struct Steps {
-    k: usize,
     n: usize,
-    pow: Vec<usize>,
+    states: usize,
+    groups: usize,
     start: usize,
     end: usize,
     cells: Vec<CellStep>,
+    narrow: bool,
 }
 
 impl Steps {
@@ -67,120 +119,127 @@ impl Steps {
         assert!(n * n <= 1 << TIE_BITS, "a group's places fit the key's tie bits (at most 16 colours)");
         let (pow, start, end) = frontier(k, n, sides);
         let [_, east, south, west] = sides.map(|c| c as usize);
-        let cells = err
-            .iter()
-            .enumerate()
-            .take(k * k)
-            .map(|(cell, cost_of)| {
-                let (i, j) = (cell / k, cell % k);
-                let last_col = j + 1 == k;
-                let mut choices = Vec::with_capacity(n * n);
-                for e in if last_col { east..east + 1 } else { 0..n } {
-                    for so in if i + 1 == k { south..south + 1 } else { 0..n } {
-                        choices.push((e, so));
-                    }
+        let states = pow[k] * n;
+        let groups = states / (n * n);
+        let unreached = u32::try_from(states).expect("the frontier's states fit a u32");
+        // Where each state is in the layer before the next cell (the start layer: the state).
+        let mut slot: Vec<u32> = (0..unreached).collect();
+        let mut cells = Vec::with_capacity(k * k);
+        for (cell, cost_of) in err.iter().enumerate().take(k * k) {
+            let (i, j) = (cell / k, cell % k);
+            let last_col = j + 1 == k;
+            let mut choices = Vec::with_capacity(n * n);
+            for e in if last_col { east..east + 1 } else { 0..n } {
+                for so in if i + 1 == k { south..south + 1 } else { 0..n } {
+                    choices.push((e, so));
                 }
-                let offsets =
-                    choices.iter().map(|&(e, so)| so * pow[j] + if last_col { west } else { e } * pow[k]).collect();
-                let (row_digit, west_digit) = (pow[j], pow[k]);
-                let members = (0..n).flat_map(|w| (0..n).map(move |h| h * row_digit + w * west_digit)).collect();
-                let mut cost = Vec::with_capacity(n * n * choices.len());
-                for w in 0..n {
-                    for h in 0..n {
-                        cost.extend(choices.iter().map(|&(e, so)| cost_of[((h * n + e) * n + so) * n + w]));
-                    }
+            }
+            let (below, above) = (pow[j], pow[j + 1]);
+            let mut bases = Vec::with_capacity(groups);
+            for hi in 0..pow[k] / above {
+                bases.extend((0..below).map(|lo| hi * above + lo));
+            }
+            let mut from = Vec::with_capacity(states);
+            for w in 0..n {
+                for h in 0..n {
+                    let member = h * pow[j] + w * pow[k];
+                    from.extend(bases.iter().map(|&b| slot[b + member]));
                 }
-                CellStep { choices, offsets, members, cost }
-            })
-            .collect();
-        Steps { k, n, pow, start, end, cells }
+            }
+            let mut cost = Vec::with_capacity(n * n * choices.len());
+            for w in 0..n {
+                for h in 0..n {
+                    cost.extend(choices.iter().map(|&(e, so)| cost_of[((h * n + e) * n + so) * n + w]));
+                }
+            }
+            slot.fill(unreached);
+            for (t, &(e, so)) in choices.iter().enumerate() {
+                let offset = so * pow[j] + if last_col { west } else { e } * pow[k];
+                for (g, &base) in bases.iter().enumerate() {
+                    slot[base + offset] = (t * groups + g) as u32;
+                }
+            }
+            cells.push(CellStep { choices, from, cost });
+        }
+        let most = cells.iter().flat_map(|c| c.cost.iter()).copied().max().unwrap_or(0) as u64;
+        let narrow = most * cells.len() as u64 <= u32::LIMIT / 2;
+        Steps { n, states, groups, start, end: slot[end] as usize, cells, narrow }
     }
 }
 
-/// The path search over the frontier states (see the module docs) from the start to the end of
-/// the tile of `steps`: cells over `m` are unreachable, and `join(path, cell)` is the path's cost
-/// after the cell (their sum for a shortest path, their larger for a bottleneck path). Returns
-/// the end's cost (at least [`UNREACHED`] when no colouring fits) and, with `back`, records each
-/// state's best predecessor.
+/// The path search over the frontier states (see the module docs and [`Steps`]) from the start
+/// to the end of the tile of `steps`: cells over `m` are unreachable, and a step adds the cell's
+/// cost to the path's (a shortest path) or, `BOTTLENECK`, keeps the larger of the two. Returns
+/// the end's cost, `None` when no colouring fits.
+fn search<const BOTTLENECK: bool>(steps: &Steps, m: u32) -> Option<u64> {
+    if steps.narrow {
+        search_keyed::<u32, BOTTLENECK>(steps, m, None)
+    } else {
+        search_keyed::<u64, BOTTLENECK>(steps, m, None)
+    }
+}
+
+/// [`search`] with keys `K`; with `back`, each cell's layer with its places is kept there, at
+/// `cell * states`, for the path back.
 ///
-/// A cell's step reads two digits of the state (the edge above it and the edge to its west) and
-/// writes two (its south and east edges); the others pass through. So the states are visited in
-/// groups that share the untouched digits: each group's `n^2` states step onto the same `n^2`
-/// (or fewer) successors, through one table of step costs per cell. A successor keeps the least
-/// key, cost and then the predecessor's place in the group ([`TIE_BITS`]): ties resolve to the
-/// lowest predecessor, as in a plain scan of the states, and the minimum needs no branch.
-fn search(steps: &Steps, m: u32, join: impl Fn(u64, u64) -> u64, mut back: Option<&mut Back>) -> u64 {
-    let (k, n, pow) = (steps.k, steps.n, &steps.pow);
-    let states = n.pow(k as u32 + 1);
-    let mut dp = vec![UNREACHED; states];
-    let mut next = vec![UNREACHED; states];
-    dp[steps.start] = 0;
-    // The cell's step costs under the threshold.
-    let mut step: Vec<u64> = Vec::with_capacity(n.pow(4));
-    // One group's least key per choice.
-    let mut best: Vec<u64> = Vec::new();
-    let tie_mask = (1u64 << TIE_BITS) - 1;
-    for (cell, CellStep { choices, offsets, members, cost: costs }) in steps.cells.iter().enumerate() {
-        let j = cell % k;
-        step.clear();
-        step.extend(costs.iter().map(|&c| if c > m { UNREACHED } else { c as u64 }));
+/// The groups are the lanes of a step: every group's member at one place, gathered, meets each
+/// choice's cost at once. A successor keeps the least key, cost and then the predecessor's place
+/// in the group ([`TIE_BITS`]): ties resolve to the lowest predecessor, as in a plain scan of the
+/// states, and the minimum needs no branch.
+fn search_keyed<K: Key, const BOTTLENECK: bool>(steps: &Steps, m: u32, mut back: Option<&mut Vec<K>>) -> Option<u64> {
+    let (states, groups) = (steps.states, steps.groups);
+    let unreached = K::key(K::LIMIT, 0);
+    let mut layer = vec![unreached; states + 1];
+    layer[steps.start] = K::key(0, 0);
+    let mut next = vec![unreached; states + 1];
+    let mut gathered = vec![unreached; states];
+    let mut step: Vec<K> = Vec::with_capacity(steps.n.pow(4));
+    for CellStep { choices, from, cost } in &steps.cells {
         let t_len = choices.len();
-        best.resize(t_len, u64::MAX);
-        next.fill(UNREACHED);
-        // Groups: every state with digits j and k zero; its members add h pow[j] + w pow[k].
-        let (below, above) = (pow[j], pow[j + 1]);
-        let bases = (0..pow[k] / above).flat_map(|hi| (0..below).map(move |lo| hi * above + lo));
-        for base in bases {
-            best.fill(u64::MAX);
-            for (place, (&member, row)) in members.iter().zip(step.chunks_exact(t_len)).enumerate() {
-                let cost = dp[base + member];
-                if cost >= UNREACHED {
-                    continue;
-                }
-                for (b, &r) in best.iter_mut().zip(row) {
-                    *b = (*b).min((join(cost, r) << TIE_BITS) | place as u64);
-                }
-            }
-            for t in 0..t_len {
-                let cost = best[t] >> TIE_BITS;
-                if cost >= UNREACHED {
-                    continue;
-                }
-                let ns = base + offsets[t];
-                next[ns] = cost;
-                if let Some(back) = back.as_deref_mut() {
-                    back.place[cell * states + ns] = (best[t] & tie_mask) as u8;
-                    back.choice[cell * states + ns] = (choices[t].0 * n + choices[t].1) as u8;
+        // The cell's step costs under the threshold.
+        step.clear();
+        step.extend(cost.iter().map(|&c| if c > m { unreached } else { K::key(c as u64, 0) }));
+        for (member, &f) in gathered.iter_mut().zip(from) {
+            *member = layer[f as usize];
+        }
+        for (t, lanes) in next.chunks_exact_mut(groups).take(t_len).enumerate() {
+            lanes.fill(K::MAX);
+            for (place, members) in gathered.chunks_exact(groups).enumerate() {
+                let (r, tie) = (step[place * t_len + t], K::key(0, place));
+                for (b, &d) in lanes.iter_mut().zip(members) {
+                    let joined = if BOTTLENECK { d.max(r) } else { d + r };
+                    *b = (*b).min(joined + tie);
                 }
             }
         }
-        std::mem::swap(&mut dp, &mut next);
+        if let Some(back) = back.as_deref_mut() {
+            back.extend_from_slice(&next[..states]);
+        }
+        next[..t_len * groups].iter_mut().for_each(|b| *b = b.path());
+        std::mem::swap(&mut layer, &mut next);
     }
-    dp[steps.end]
+    Some(layer[steps.end].cost()).filter(|&c| c < K::LIMIT)
 }
 
 /// Least-sum colouring of the tile of `steps` with every cell cost at most `m`, or `None` when
 /// no colouring fits. Exact: a shortest path over the frontier states ([`search`]).
 pub(crate) fn bounded_dp(steps: &Steps, m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
-    let (k, n, pow) = (steps.k, steps.n, &steps.pow);
-    let states = n.pow(k as u32 + 1);
-    let mut back = Back { place: vec![0u8; k * k * states], choice: vec![0u8; k * k * states] };
-    let total = search(steps, m, |path, cell| path + cell, Some(&mut back));
-    if total >= UNREACHED {
-        return None;
-    }
-    let mut cells = vec![[0u8; 4]; k * k];
-    let mut s = steps.end;
-    for cell in (0..k * k).rev() {
-        let j = cell % k;
-        let (place, choice) = (back.place[cell * states + s] as usize, back.choice[cell * states + s] as usize);
-        // The predecessor: this state's group (digits j and k zero) at the place stepped from.
-        let digit_of = |s: usize, d: usize| (s / pow[d]) % n;
-        let base = s - digit_of(s, j) * pow[j] - digit_of(s, k) * pow[k];
-        let prev = base + (place % n) * pow[j] + (place / n) * pow[k];
-        let digit = |d: usize| digit_of(prev, d) as u8;
-        cells[cell] = [digit(j), (choice / n) as u8, (choice % n) as u8, digit(k)];
-        s = prev;
+    if steps.narrow { least_path::<u32>(steps, m) } else { least_path::<u64>(steps, m) }
+}
+
+/// [`bounded_dp`] with keys `K`: the search, then the path back from the end through each
+/// cell's layer, where the key in a slot names the place it came from.
+fn least_path<K: Key>(steps: &Steps, m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
+    let (n, states, groups) = (steps.n, steps.states, steps.groups);
+    let mut back = Vec::with_capacity(steps.cells.len() * states);
+    let total = search_keyed::<K, false>(steps, m, Some(&mut back))?;
+    let mut cells = vec![[0u8; 4]; steps.cells.len()];
+    let mut slot = steps.end;
+    for (cell, step) in steps.cells.iter().enumerate().rev() {
+        let place = back[cell * states + slot].place();
+        let (e, so) = step.choices[slot / groups];
+        cells[cell] = [(place % n) as u8, e as u8, so as u8, (place / n) as u8];
+        slot = step.from[place * groups + slot % groups] as usize;
     }
     Some((total, cells))
 }
@@ -190,8 +249,8 @@ pub(crate) fn bounded_dp(steps: &Steps, m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
 /// frontier states ([`search`], a step keeping the larger of the path's cost and the cell's
 /// instead of adding them).
 fn least_max(steps: &Steps) -> u32 {
-    let cost = search(steps, u32::MAX, u64::max, None);
-    u32::try_from(cost).expect("every side tuple has a colouring")
+    let cost = search::<true>(steps, u32::MAX).expect("every side tuple has a colouring");
+    u32::try_from(cost).expect("the largest cell cost is a cell's cost")
 }
 
 /// A lower bound on [`least_max`]: the largest, over the cells, of the cell's least cost over
@@ -389,17 +448,21 @@ mod tests {
         /// The path search's colouring has the least sum of all colourings whose every cell costs
         /// at most m, and there is none when it finds none; the bottleneck search finds the least
         /// such m (brute force; k = 2 with 3 colours and k = 3 with 2; costs from a small range,
-        /// so that ties are common).
+        /// so that ties are common, and scaled past what `u32` keys hold, for `u64` keys).
         #[test]
         fn the_bounded_searches_match_brute_force(
             big in proptest::bool::ANY,
+            wide in proptest::bool::ANY,
             sides in proptest::array::uniform4(0u8..3),
             costs in proptest::collection::vec(0u32..6, 9 * 81),
             m in 0u32..7,
         ) {
             let (k, n): (usize, usize) = if big { (3, 2) } else { (2, 3) };
+            let scale = if wide { 1 << 22 } else { 1 };
+            let m = m * scale;
             let sides = sides.map(|c| c % n as u8);
-            let err: Vec<Vec<u32>> = costs.chunks(81).take(k * k).map(|c| c[..n.pow(4)].to_vec()).collect();
+            let err: Vec<Vec<u32>> =
+                costs.chunks(81).take(k * k).map(|c| c[..n.pow(4)].iter().map(|&x| x * scale).collect()).collect();
             let index = |t: [u8; 4]| t.iter().fold(0, |a, &c| a * n + c as usize);
             let brute = all_colourings(k, n, sides)
                 .into_iter()
@@ -409,6 +472,7 @@ mod tests {
                 })
                 .min();
             let steps = Steps::new(k, n, sides, &err);
+            proptest::prop_assert_eq!(steps.narrow, !wide);
             let found = bounded_dp(&steps, m);
             proptest::prop_assert_eq!(found.as_ref().map(|f| f.0), brute);
             // The bottleneck search: the least largest cell cost of any colouring, the threshold
