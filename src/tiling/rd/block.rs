@@ -135,7 +135,10 @@ impl PairMins {
     const NONE: u16 = u16::MAX;
 
     fn new(n: usize) -> Self {
-        PairMins { slot: vec![Self::NONE; n.pow(4)], min: Vec::new(), arg: Vec::new() }
+        // Room for the keys of a pair with three outer edges off the block's border (a
+        // quadrant's at most), so that the minima are never moved.
+        let all = n.pow(5);
+        PairMins { slot: vec![Self::NONE; n.pow(4)], min: Vec::with_capacity(all), arg: Vec::with_capacity(all) }
     }
 
     /// Where the minima of outer key `key` start, computed from the pair's tables `first` and
@@ -156,9 +159,6 @@ impl PairMins {
 struct Solver<'p, 'a, const C: usize> {
     p: &'p BlockProblem<'a>,
     nt: usize,
-    /// Per local cell: its error with the border edges it touches at their best (indexed by tuples
-    /// whose border slots are 0).
-    folded: Vec<f32>,
 }
 
 /// Solves a block exactly; `h` and `v` are the current local edges (kept inside pieces).
@@ -355,42 +355,41 @@ fn price(p: &BlockProblem, c: usize) -> f32 {
 
 impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
     fn new(p: &'p BlockProblem<'a>) -> Self {
-        let (n, b) = (C, p.b);
-        let nt = n.pow(4);
-        let mut folded = vec![f32::INFINITY; b * b * nt];
-        for y in 0..b {
-            for x in 0..b {
-                let c = y * b + x;
-                let border = Self::border_slots(b, x, y);
-                // Per side: the unary cost of each colour where the side is on the border (its
-                // slot in the key then 0), else nothing.
-                let mut unary = [[0f32; MAX_COLORS]; 4];
-                let mut keep = [1usize; 4];
-                for (d, pos) in border.iter().enumerate().filter_map(|(d, s)| s.map(|pos| (d, pos))) {
-                    unary[d][..n].copy_from_slice(&p.unary[(d * b + pos) * MAX_COLORS..][..n]);
-                    keep[d] = 0;
-                }
-                let cell = &p.cell[c * nt..][..nt];
-                let out = &mut folded[c * nt..][..nt];
-                let mut t = 0;
-                for s0 in 0..n {
-                    for s1 in 0..n {
-                        for s2 in 0..n {
-                            for s3 in 0..n {
-                                let cost = cell[t] + unary[N][s0] + unary[E][s1] + unary[S][s2] + unary[W][s3];
-                                let key = [s0 * keep[N], s1 * keep[E], s2 * keep[S], s3 * keep[W]];
-                                let k = Self::index(key.map(|d| d as u8));
-                                if cost < out[k] {
-                                    out[k] = cost;
-                                }
-                                t += 1;
-                            }
+        Solver { p, nt: C.pow(4) }
+    }
+
+    /// Local cell `c`'s error with the border edges it touches at their best: at
+    /// `sum over sides d of colour(d) x weights[d]`, each border side's colour 0 (the others'
+    /// entries infinite).
+    fn folded(&self, c: usize, weights: [usize; 4]) -> Vec<f32> {
+        let (n, b, nt, p) = (C, self.p.b, self.nt, self.p);
+        let mut out = vec![f32::INFINITY; nt];
+        let border = Self::border_slots(b, c % b, c / b);
+        // Per side: the unary cost of each colour where the side is on the border (its colour in
+        // the index then 0), else nothing.
+        let mut unary = [[0f32; MAX_COLORS]; 4];
+        let mut w = weights;
+        for (d, pos) in border.iter().enumerate().filter_map(|(d, s)| s.map(|pos| (d, pos))) {
+            unary[d][..n].copy_from_slice(&p.unary[(d * b + pos) * MAX_COLORS..][..n]);
+            w[d] = 0;
+        }
+        let cell = &p.cell[c * nt..][..nt];
+        let mut t = 0;
+        for s0 in 0..n {
+            for s1 in 0..n {
+                for s2 in 0..n {
+                    for s3 in 0..n {
+                        let cost = cell[t] + unary[N][s0] + unary[E][s1] + unary[S][s2] + unary[W][s3];
+                        let k = s0 * w[N] + s1 * w[E] + s2 * w[S] + s3 * w[W];
+                        if cost < out[k] {
+                            out[k] = cost;
                         }
+                        t += 1;
                     }
                 }
             }
         }
-        Solver { p, nt, folded }
+        out
     }
 
     /// For each side of local cell (x, y): `Some(position on the block's side)` when it lies on
@@ -540,24 +539,15 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
     fn cell_cycle(&self, q: Quadrant) -> CellCycle {
         let n = C;
         let (tl, tr, bl, br) = self.cell_ids(q);
-        // Per cell: the stride in its tuple index (north n^3, east n^2, south n, west 1) of o0,
-        // o1, a and b: TL (N, W, iL = S, iT = E), TR (N, E, iT = W, iR = S), BL (S, W, iL = N,
-        // iB = E), BR (E, S, iB = W, iR = N).
-        let (n1, n2, n3) = (n, n * n, n * n * n);
-        let layout = [(tl, [n3, 1, n1, n2]), (tr, [n3, n2, 1, n1]), (bl, [n1, 1, n3, n2]), (br, [n2, n1, 1, n3])];
-        let tables = layout.map(|(c, [s0, s1, sa, sb])| {
-            let folded = &self.folded[c * self.nt..][..self.nt];
-            let mut t = Vec::with_capacity(self.nt);
-            for o0 in 0..n {
-                for o1 in 0..n {
-                    for a in 0..n {
-                        for b in 0..n {
-                            t.push(folded[o0 * s0 + o1 * s1 + a * sa + b * sb]);
-                        }
-                    }
-                }
+        // Per cell: the sides that are its table's o0, o1, a and b: TL (N, W, iL = S, iT = E),
+        // TR (N, E, iT = W, iR = S), BL (S, W, iL = N, iB = E), BR (E, S, iB = W, iR = N).
+        let layout = [(tl, [N, W, S, E]), (tr, [N, E, W, S]), (bl, [S, W, N, E]), (br, [E, S, W, N])];
+        let tables = layout.map(|(c, sides)| {
+            let mut weights = [0; 4];
+            for (i, &d) in sides.iter().enumerate() {
+                weights[d] = n.pow(3 - i as u32);
             }
-            t
+            self.folded(c, weights)
         });
         CellCycle { tables, top: PairMins::new(n), bottom: PairMins::new(n) }
     }
