@@ -572,13 +572,28 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
                 *u = self.side_unary(q, d, c);
             }
         }
-        for (t, &e) in table.iter().enumerate().filter(|(_, e)| e.is_finite()) {
-            let sides = Self::slots(t);
-            let c = e + self.p.lambda + (0..4).map(|d| unary[d][sides[d] as usize]).sum::<f32>();
-            let code = cross.iter().fold(0, |code, &d| code * n + sides[d] as usize);
-            let slot: &mut Option<(f32, usize)> = &mut best[code];
-            if slot.is_none_or(|(b, _)| c < b) {
-                *slot = Some((c, t));
+        // The weight of each side's colour in the code: the cross sides', first most significant.
+        let mut weight = [0; 4];
+        for (i, &d) in cross.iter().enumerate() {
+            weight[d] = n.pow((cross.len() - 1 - i) as u32);
+        }
+        let (lambda, mut t) = (self.p.lambda, 0);
+        for s0 in 0..n {
+            for s1 in 0..n {
+                for s2 in 0..n {
+                    for s3 in 0..n {
+                        let e = table[t];
+                        if e.is_finite() {
+                            let c = e + lambda + (unary[N][s0] + unary[E][s1] + unary[S][s2] + unary[W][s3]);
+                            let code = s0 * weight[N] + s1 * weight[E] + s2 * weight[S] + s3 * weight[W];
+                            let slot: &mut Option<(f32, usize)> = &mut best[code];
+                            if slot.is_none_or(|(b, _)| c < b) {
+                                *slot = Some((c, t));
+                            }
+                        }
+                        t += 1;
+                    }
+                }
             }
         }
         best
