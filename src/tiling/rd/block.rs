@@ -436,30 +436,26 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
         let (tl, tr, bl, br) = self.cell_ids(q);
         // What the four cells pay as pieces, whatever their edges.
         let paid: f32 = [tl, tr, bl, br].iter().map(|&c| price(self.p, c)).sum();
-        // The cells' cycle and the errors it gives, unless the errors are given.
-        let mut cells = given.is_none().then(|| (self.cell_cycle(q), Vec::with_capacity(combos)));
-        let cost = (0..combos)
-            .map(|combo| {
-                let pairs = self.pairs(&cross, combo);
-                let e = match &mut cells {
-                    Some((cycle, errors)) => {
-                        let e = self.cells_cost(cycle, &pairs);
-                        errors.push(e);
-                        e
-                    }
-                    None => given.expect("the errors are given when no cycle is built")[combo],
-                };
-                let cells = e + paid;
-                match Self::uniform_code(&cross, &pairs).and_then(|code| piece[code]) {
-                    Some((c, _)) if c <= cells => (c, true),
-                    _ => (cells, false),
-                }
-            })
-            .collect();
-        let cycle = cells.map(|(cycle, errors)| {
+        // The cells' errors per combination: from their cycle, unless given.
+        let cycle = given.is_none().then(|| {
+            let mut cycle = self.cell_cycle(q);
+            let errors = (0..combos).map(|combo| self.cells_cost(&mut cycle, &self.pairs(&cross, combo))).collect();
             *computed = Some(errors);
             cycle
         });
+        let errors = given.or(computed.as_deref()).expect("the cells' errors are given or computed");
+        let mut cost: Vec<(f32, bool)> = errors.iter().map(|&e| (e + paid, false)).collect();
+        // The 2 x 2 piece where it costs no more, at the combinations whose cross pairs are
+        // uniform (the piece's code's colour c is the pair (c, c)).
+        for (code, best) in piece.iter().enumerate() {
+            if let Some((c, _)) = *best {
+                let combo =
+                    (0..cross.len()).rev().fold(0, |combo, i| combo * n2 + (code / C.pow(i as u32)) % C * (C + 1));
+                if c <= cost[combo].0 {
+                    cost[combo] = (c, true);
+                }
+            }
+        }
         QuadTable { cross, cost, cycle, piece }
     }
 
