@@ -100,8 +100,6 @@ impl Memo {
 mod tests {
     use super::super::cells::Padded;
     use super::super::engine::{Allowed, Engine};
-    use crate::tileset::generate::Generator;
-    use crate::tileset::{TileSet, TileSetParams};
     use crate::tiling::Stop;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
@@ -111,8 +109,7 @@ mod tests {
     /// from the memo.
     #[test]
     fn the_memo_changes_no_result() {
-        let mut set = TileSet::build(TileSetParams::default()).unwrap();
-        set.add_rcs(&[4, 2], Generator::Exact, 0);
+        let set = super::super::rcs_set();
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let map = super::super::smooth_map(&mut rng, 22, 18, (0.4, 0.3));
         let sizes = [1, 2, 4];

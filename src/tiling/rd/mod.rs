@@ -65,6 +65,14 @@ pub fn least_pieces(cols: usize, rows: usize, sizes: &[usize], keep_fine: Option
     pieces
 }
 
+/// The default tile set with its 2 x 2 and 4 x 4 RCS, for the tests.
+#[cfg(test)]
+fn rcs_set() -> crate::tileset::TileSet {
+    let mut set = crate::tileset::TileSet::build(crate::tileset::TileSetParams::default()).unwrap();
+    set.add_rcs(&[4, 2], crate::tileset::generate::Generator::Exact, 0);
+    set
+}
+
 /// A random density map for the tests: 0.5 + 0.4 sin(fx col) cos(fy row), mixed 4:1 with noise.
 #[cfg(test)]
 fn smooth_map(

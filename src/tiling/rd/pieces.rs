@@ -163,15 +163,12 @@ impl PieceTable {
 mod tests {
     use super::*;
     use crate::density::DensityMap;
-    use crate::tileset::TileSetParams;
-    use crate::tileset::generate::Generator;
 
     /// A table extended by tiles is the table of all the tiles: the same candidates in the same
     /// order and the same best errors, with some tiles not allowed, for both sizes.
     #[test]
     fn an_extended_table_is_the_table_of_all_tiles() {
-        let mut set = TileSet::build(TileSetParams::default()).unwrap();
-        set.add_rcs(&[4, 2], Generator::Exact, 0);
+        let set = super::super::rcs_set();
         let (cols, rows) = (13, 10);
         let density = (0..cols * rows).map(|i| ((i * 37 % 101) as f32 / 100.0).clamp(0.0, 1.0)).collect();
         let pad = Padded::new(&DensityMap::new(cols, rows, density), 4, None);

@@ -407,8 +407,7 @@ impl State {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tileset::generate::Generator;
-    use crate::tileset::{TileSet, TileSetParams, rotate};
+    use crate::tileset::rotate;
     use crate::tiling::rd::engine::{Allowed, Engine};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
@@ -437,8 +436,7 @@ mod tests {
     /// price (many combined pieces whose sides the lower price wants changed).
     #[test]
     fn block_phases_never_raise_the_objective_and_keep_pieces_whole() {
-        let mut set = TileSet::build(TileSetParams::default()).unwrap();
-        set.add_rcs(&[4, 2], Generator::Exact, 0);
+        let set = super::super::rcs_set();
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         for case in 0..6 {
             // Blocks of 4 (sizes 1, 2, 4), and blocks of 2 where a 2x2 piece fills its block.
