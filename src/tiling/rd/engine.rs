@@ -53,9 +53,7 @@ impl<'a> Engine<'a> {
     /// The engine for `set` restricted to `allowed`, with combined tiles of the sizes in `sizes`.
     pub fn new(set: TileSet, pad: &'a Padded, allowed: Allowed, sizes: &[usize]) -> Self {
         let cells = CellTable::new(&set, &allowed.elementary);
-        let table = |k: usize| {
-            (sizes.contains(&k) && pad.block >= k).then(|| PieceTable::new(&set, pad, k, &allowed.combined)).flatten()
-        };
+        let table = |k: usize| lays(sizes, pad, k).then(|| PieceTable::new(&set, pad, k, &allowed.combined)).flatten();
         let (two, four) = (table(2), table(4));
         Engine { set, pad, allowed, cells, two, four }
     }
@@ -68,11 +66,7 @@ impl<'a> Engine<'a> {
         allowed.combined.extend(tiles.iter().map(|_| true));
         set.combined.extend(tiles);
         let table = |old: Option<PieceTable>, k: usize| {
-            if sizes.contains(&k) && pad.block >= k {
-                PieceTable::extended(old, &set, pad, k, &allowed.combined, from)
-            } else {
-                old
-            }
+            if lays(sizes, pad, k) { PieceTable::extended(old, &set, pad, k, &allowed.combined, from) } else { old }
         };
         let (two, four) = (table(two, 2), table(four, 4));
         Engine { set, pad, allowed, cells, two, four }
@@ -333,6 +327,12 @@ impl Engine<'_> {
         s.edges = edges;
         s
     }
+}
+
+/// Whether an engine lays pieces of side `k` (a piece table of that size): a size asked for that
+/// fits the grid's blocks.
+fn lays(sizes: &[usize], pad: &Padded, k: usize) -> bool {
+    sizes.contains(&k) && pad.block >= k
 }
 
 /// The dynamic tiles of a plan as combined tiles of `set` (each cell's variant recognised by its
