@@ -9,6 +9,7 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use crate::density::DensityMap;
 use crate::matching::error::{GRADIENT, UNIFORM, gradients, is_uniform, quantise};
@@ -65,7 +66,7 @@ fn kmeans_pp(points: &[[f64; 3]], groups: usize, seed: u64) -> Vec<[f64; 3]> {
     let mut centres = vec![points[rng.random_range(0..points.len())]];
     while centres.len() < groups {
         let d: Vec<f64> =
-            points.iter().map(|p| centres.iter().map(|c| dist2(p, c)).fold(f64::INFINITY, f64::min)).collect();
+            points.par_iter().map(|p| centres.iter().map(|c| dist2(p, c)).fold(f64::INFINITY, f64::min)).collect();
         let total: f64 = d.iter().sum();
         if total <= 0.0 {
             break;
@@ -87,7 +88,7 @@ fn lloyd(points: &[[f64; 3]], mut centres: Vec<[f64; 3]>) -> Vec<usize> {
     for _ in 0..KMEANS_ITERATIONS {
         // The nearest centre, the lowest index on ties.
         let next: Vec<usize> = points
-            .iter()
+            .par_iter()
             .map(|p| {
                 let mut best = (0, dist2(p, &centres[0]));
                 for (c, centre) in centres.iter().enumerate().skip(1) {
@@ -134,7 +135,7 @@ pub fn generate_dynamic(
     // Raster order, so that the clusters do not depend on the order a level visited them in.
     let mut left = left.to_vec();
     left.sort_by_key(|&(i, j)| (j, i));
-    let points: Vec<[f64; 3]> = left.iter().map(|&(i, j)| feature(map, k, i, j)).collect();
+    let points: Vec<[f64; 3]> = left.par_iter().map(|&(i, j)| feature(map, k, i, j)).collect();
     let assign = kmeans(&points, groups, p.seed);
     let mut proxies = vec![vec![0.0; k * k]; groups];
     let mut counts = vec![0usize; groups];

@@ -28,6 +28,8 @@ pub struct PieceTable {
     /// Side tuples: colours^4.
     pub tuples: usize,
     pub candidates: Vec<Candidate>,
+    /// The candidates of each side tuple, in their order in `candidates`.
+    by_tuple: Vec<Vec<usize>>,
     /// `best[(j * across + i) * tuples + t]`; infinite where no candidate has those sides or the
     /// superpixel may not take a piece.
     best: Vec<f32>,
@@ -43,7 +45,10 @@ impl PieceTable {
         }
         let tuples = set.colors().pow(4);
         let (across, down) = (pad.cols / k, pad.rows / k);
-        let mut table = PieceTable { k, across, tuples, candidates, best: vec![f32::INFINITY; across * down * tuples] };
+        let best = vec![f32::INFINITY; across * down * tuples];
+        let mut table =
+            PieceTable { k, across, tuples, candidates: Vec::new(), by_tuple: vec![Vec::new(); tuples], best };
+        table.add(candidates);
         table.lower(pad, 0);
         Some(table)
     }
@@ -61,7 +66,7 @@ impl PieceTable {
     ) -> Option<Self> {
         let Some(mut table) = table else { return Self::new(set, pad, k, allowed) };
         let first = table.candidates.len();
-        table.candidates.extend(Self::candidates(set, k, allowed, from));
+        table.add(Self::candidates(set, k, allowed, from));
         table.lower(pad, first);
         Some(table)
     }
@@ -82,6 +87,14 @@ impl PieceTable {
                 })
             })
             .collect()
+    }
+
+    /// Appends `candidates`, indexed by their side tuples.
+    fn add(&mut self, candidates: Vec<Candidate>) {
+        for c in candidates {
+            self.by_tuple[c.tuple].push(self.candidates.len());
+            self.candidates.push(c);
+        }
     }
 
     /// Lowers every superpixel's best errors to those of the candidates from `first` on.
@@ -126,7 +139,7 @@ impl PieceTable {
     pub fn candidate(&self, pad: &Padded, i: usize, j: usize, tuple: usize) -> &Candidate {
         let patch = self.patch(pad, i, j).expect("a piece is placed only where one may go");
         let mut pick: Option<(&Candidate, f32)> = None;
-        for c in self.candidates.iter().filter(|c| c.tuple == tuple) {
+        for c in self.by_tuple[tuple].iter().map(|&i| &self.candidates[i]) {
             let e = error(&patch, &c.density);
             if pick.is_none_or(|(_, b)| e < b) {
                 pick = Some((c, e));

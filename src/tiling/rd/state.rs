@@ -54,7 +54,7 @@ impl State {
     }
 
     /// Total cell error of the real cells (elementary cells at their nearest allowed variant).
-    pub fn error(&self, t: &Tables, densities: &dyn Fn(&Piece) -> Vec<f32>) -> f64 {
+    pub fn error(&self, t: &Tables, densities: &(dyn Fn(&Piece) -> Vec<f32> + Sync)) -> f64 {
         let pad = t.pad;
         let n = t.colors;
         let cells: f64 = (0..pad.real_rows)
@@ -66,21 +66,19 @@ impl State {
                     .sum::<f64>()
             })
             .sum();
-        let pieces: f64 = self
-            .pieces
-            .iter()
-            .flatten()
-            .map(|p| {
-                let d = densities(p);
-                let mut e = 0.0;
-                for i in 0..p.k {
-                    for j in 0..p.k {
-                        e += (pad.target[(p.y + i) * pad.cols + p.x + j] - d[i * p.k + j]).abs() as f64;
-                    }
+        let piece_error = |p: &Piece| {
+            let d = densities(p);
+            let mut e = 0.0;
+            for i in 0..p.k {
+                for j in 0..p.k {
+                    e += (pad.target[(p.y + i) * pad.cols + p.x + j] - d[i * p.k + j]).abs() as f64;
                 }
-                e
-            })
-            .sum();
+            }
+            e
+        };
+        // Each block's pieces in parallel, summed in one fixed order.
+        let blocks: Vec<Vec<f64>> = self.pieces.par_iter().map(|ps| ps.iter().map(piece_error).collect()).collect();
+        let pieces: f64 = blocks.iter().flatten().sum();
         cells + pieces
     }
 
@@ -95,7 +93,7 @@ impl State {
         let bs = t.pad.block;
         let memo = &t.pad.memo;
         memo.prepare(t.cells);
-        let solutions: Vec<(usize, BlockSolution, BlockSolution, Vec<Freed>)> = blocks
+        let solutions: Vec<(usize, BlockSolution, BlockSolution, Vec<Freed>, Vec<Piece>)> = blocks
             .par_iter()
             .map(|&b| {
                 let (h, v) = self.local_edges(t.pad, b);
@@ -107,12 +105,12 @@ impl State {
                     after = memo.solve(b, &held.as_problem(t, lambda), &h, &v);
                     freed.clear();
                 }
-                (b, before, after, freed)
+                let pieces = self.place(t, b, &after);
+                (b, before, after, freed, pieces)
             })
             .collect();
         let mut changed = Vec::new();
-        for (b, before, after, freed) in solutions {
-            let pieces = self.place(t, b, &after);
+        for (b, before, after, freed, pieces) in solutions {
             if after.h != before.h || after.v != before.v || pieces != self.pieces[b] {
                 changed.push(b);
             }
