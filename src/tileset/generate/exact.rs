@@ -335,34 +335,44 @@ fn enumerate(p: &Problem) -> Vec<[u8; 4]> {
     let k = p.k;
     let edges = 2 * k * (k - 1);
     let mut cells = vec![[0u8; 4]; k * k];
-    let mut best: Option<(u32, Vec<[u8; 4]>)> = None;
+    let mut tile = vec![0u16; k * k];
+    let mut best: Option<(u32, usize)> = None;
     for code in 0..p.n.pow(edges as u32) {
-        // Horizontal internal edges first (below row i, column j), then vertical ones.
-        let mut rest = code;
-        let mut next = || {
-            let c = (rest % p.n) as u8;
-            rest /= p.n;
-            c
-        };
-        let mut south = vec![0u8; (k - 1) * k];
-        let mut east = vec![0u8; k * (k - 1)];
-        south.iter_mut().chain(east.iter_mut()).for_each(|e| *e = next());
-        for i in 0..k {
-            for j in 0..k {
-                cells[i * k + j] = [
-                    if i == 0 { p.sides[0] } else { south[(i - 1) * k + j] },
-                    if j + 1 == k { p.sides[1] } else { east[i * (k - 1) + j] },
-                    if i + 1 == k { p.sides[2] } else { south[i * k + j] },
-                    if j == 0 { p.sides[3] } else { east[i * (k - 1) + j - 1] },
-                ];
-            }
+        colouring(p, code, &mut cells);
+        for (c, &t) in cells.iter().enumerate() {
+            tile[c] = p.nearest(c, p.index(t)).1;
         }
-        let e = p.error(&cells);
-        if best.as_ref().is_none_or(|b| e < b.0) {
-            best = Some((e, cells.clone()));
+        let e = p.tile_error(&tile);
+        if best.is_none_or(|b| e < b.0) {
+            best = Some((e, code));
         }
     }
-    best.expect("at least one colouring").1
+    colouring(p, best.expect("at least one colouring").1, &mut cells);
+    cells
+}
+
+/// The cell tuples of colouring `code` of a tile's internal edges (k <= 3), horizontal internal
+/// edges (below row i, column j) in the low digits, then vertical ones.
+fn colouring(p: &Problem, code: usize, cells: &mut [[u8; 4]]) {
+    const MOST: usize = 6;
+    let k = p.k;
+    assert!((k - 1) * k <= MOST, "enumerated tiles have at most {MOST} internal edges a direction");
+    let mut rest = code;
+    let (mut south, mut east) = ([0u8; MOST], [0u8; MOST]);
+    for e in south[..(k - 1) * k].iter_mut().chain(east[..k * (k - 1)].iter_mut()) {
+        *e = (rest % p.n) as u8;
+        rest /= p.n;
+    }
+    for i in 0..k {
+        for j in 0..k {
+            cells[i * k + j] = [
+                if i == 0 { p.sides[0] } else { south[(i - 1) * k + j] },
+                if j + 1 == k { p.sides[1] } else { east[i * (k - 1) + j] },
+                if i + 1 == k { p.sides[2] } else { south[i * k + j] },
+                if j == 0 { p.sides[3] } else { east[i * (k - 1) + j - 1] },
+            ];
+        }
+    }
 }
 
 /// Small tiles (k <= 3): every colouring, exact for Eq. 1. Larger: the exact optimum of

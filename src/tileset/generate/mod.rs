@@ -11,7 +11,7 @@ mod paper;
 
 use serde::{Deserialize, Serialize};
 
-use crate::matching::error::{Weights, error_scale, gradients, patch_error, quantise};
+use crate::matching::error::{MAX_K, Weights, error_scale, gradient2, gradients, patch_error, quantise};
 use crate::tileset::TileSet;
 
 /// Which k x k generator builds combined tiles.
@@ -58,6 +58,7 @@ pub(crate) struct Problem {
 
 impl Problem {
     fn new(set: &TileSet, req: &Request) -> Self {
+        assert!((2..=MAX_K).contains(&req.k), "generated tiles have sides 2 to {MAX_K}, not {}", req.k);
         let target: Vec<u16> = req.patch.iter().map(|&d| quantise(d as f32)).collect();
         let target_grad = gradients(&target, req.k);
         let n = set.colors();
@@ -95,8 +96,17 @@ impl Problem {
         cells.iter().enumerate().map(|(c, &t)| self.nearest(c, self.index(t)).1).collect()
     }
 
+    /// The integer Eq. 1 error of quantised tile densities (the tile's gradients on the stack:
+    /// this runs for every trial of the searches).
     fn tile_error(&self, tile: &[u16]) -> u32 {
-        patch_error(&self.target, &self.target_grad, tile, &gradients(tile, self.k), self.k, self.weights)
+        let inner = self.k.saturating_sub(1);
+        let mut grad = [0u32; (MAX_K - 1) * (MAX_K - 1)];
+        for i in 0..inner {
+            for j in 0..inner {
+                grad[i * inner + j] = gradient2(tile, self.k, i, j);
+            }
+        }
+        patch_error(&self.target, &self.target_grad, tile, &grad[..inner * inner], self.k, self.weights)
     }
 
     /// The variants of a colouring: the nearest per cell, then single-cell changes while they
