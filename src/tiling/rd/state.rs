@@ -93,7 +93,7 @@ impl State {
         let bs = t.pad.block;
         let memo = &t.pad.memo;
         memo.prepare(t.cells);
-        let solutions: Vec<(usize, BlockSolution, BlockSolution, Vec<Freed>, Vec<Piece>)> = blocks
+        let steps: Vec<Step> = blocks
             .par_iter()
             .map(|&b| {
                 let (h, v) = self.local_edges(t.pad, b);
@@ -106,11 +106,11 @@ impl State {
                     freed.clear();
                 }
                 let pieces = self.place(t, b, &after);
-                (b, before, after, freed, pieces)
+                Step { block: b, before, after, freed, pieces }
             })
             .collect();
         let mut changed = Vec::new();
-        for (b, before, after, freed, pieces) in solutions {
+        for Step { block: b, before, after, freed, pieces } in steps {
             if after.h != before.h || after.v != before.v || pieces != self.pieces[b] {
                 changed.push(b);
             }
@@ -295,6 +295,17 @@ fn piece_sides(edges: &EdgeGrid, p: &Piece) -> [u8; 4] {
         edges.h[(p.y + p.k) * cols + p.x],
         edges.v[p.y * (cols + 1) + p.x],
     ]
+}
+
+/// One block's step in a phase (see [`State::block_phase`]): computed in parallel, applied in
+/// order. `before` holds the block's edges as they were; `pieces`, the solution's pieces with
+/// their tiles looked up.
+struct Step {
+    block: usize,
+    before: BlockSolution,
+    after: BlockSolution,
+    freed: Vec<Freed>,
+    pieces: Vec<Piece>,
 }
 
 /// A combined piece beyond a block whose side towards the block is free in the block step: its
