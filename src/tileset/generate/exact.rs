@@ -504,6 +504,43 @@ mod tests {
         }
     }
 
+    /// Small tiles are enumerated exactly: the colouring `generate` returns for k = 2 is the first
+    /// of all colourings with the least full Eq. 1 error, each cell at its nearest variant, the
+    /// error and the nearest variants computed here from the set's densities (every class, two
+    /// variants, both weight sets; uniform patches, where symmetric colourings tie, and ramps).
+    #[test]
+    fn small_tiles_take_the_first_least_eq1_colouring() {
+        use crate::matching::error::{gradients, patch_error, quantise};
+        let set = TileSet::build(TileSetParams { variants: 2, ..Default::default() }).unwrap();
+        let (k, n) = (2, set.colors());
+        let index = |t: [u8; 4]| t.iter().fold(0, |a, &c| a * n + c as usize);
+        let patches: [fn(usize, usize) -> f64; 3] =
+            [|_, _| 0.3, |_, _| 0.6, |i, c| 0.2 + 0.2 * ((i * 5 + c) % 4) as f64];
+        for c in 0..set.classes.len() {
+            let sides = set.classes.rep(c);
+            for (weights, at) in [UNIFORM, GRADIENT].into_iter().flat_map(|w| patches.map(|f| (w, f))) {
+                let patch: Vec<f64> = (0..k * k).map(|i| at(i, c)).collect();
+                let target: Vec<u16> = patch.iter().map(|&d| quantise(d as f32)).collect();
+                let eq1 = |cells: &[[u8; 4]]| {
+                    let tile: Vec<u16> = cells
+                        .iter()
+                        .enumerate()
+                        .map(|(cell, &t)| {
+                            let qs = set.tuple_densities(index(t)).iter().map(|&d| quantise(d as f32));
+                            qs.min_by_key(|&q| (target[cell] as i32 - q as i32).abs()).unwrap()
+                        })
+                        .collect();
+                    patch_error(&target, &gradients(&target, k), &tile, &gradients(&tile, k), k, weights)
+                };
+                let all = all_colourings(k, n, sides);
+                let least = all.iter().map(|cells| eq1(cells)).min().unwrap();
+                let first = all.iter().find(|cells| eq1(cells) == least).unwrap();
+                let p = Problem::new(&set, &Request { k, sides, patch: &patch, weights });
+                assert_eq!(&generate(&p), first, "class {c}, weights {weights:?}");
+            }
+        }
+    }
+
     /// The dynamic programme's alpha E_avg + beta E_max optimum equals brute force (k = 2, 3).
     #[test]
     fn avg_max_optimum_matches_brute_force() {
