@@ -54,8 +54,18 @@ pub fn gradients(p: &[u16], k: usize) -> Vec<u32> {
 /// [`gradients`] into a reused buffer.
 pub fn gradients_into(p: &[u16], k: usize, out: &mut Vec<u32>) {
     out.clear();
-    for i in 0..k.saturating_sub(1) {
-        out.extend((0..k - 1).map(|j| gradient2(p, k, i, j)));
+    out.resize(k.saturating_sub(1).pow(2), 0);
+    gradients_to(p, k, out);
+}
+
+/// [`gradients`] into `out`, exactly (k-1)^2 long (a buffer on the stack: the generator's trials).
+pub fn gradients_to(p: &[u16], k: usize, out: &mut [u32]) {
+    let inner = k.saturating_sub(1);
+    assert_eq!(out.len(), inner * inner, "room for the (k-1)^2 gradients");
+    for i in 0..inner {
+        for j in 0..inner {
+            out[i * inner + j] = gradient2(p, k, i, j);
+        }
     }
 }
 

@@ -339,9 +339,7 @@ fn enumerate(p: &Problem) -> Vec<[u8; 4]> {
     let mut best: Option<(u32, usize)> = None;
     for code in 0..p.n.pow(edges as u32) {
         colouring(p, code, &mut cells);
-        for (c, &t) in cells.iter().enumerate() {
-            tile[c] = p.nearest(c, p.index(t)).1;
-        }
+        p.densities_into(&cells, &mut tile);
         let e = p.tile_error(&tile);
         if best.is_none_or(|b| e < b.0) {
             best = Some((e, code));

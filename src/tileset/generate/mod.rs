@@ -11,7 +11,7 @@ mod paper;
 
 use serde::{Deserialize, Serialize};
 
-use crate::matching::error::{MAX_K, Weights, error_scale, gradient2, gradients, patch_error, quantise};
+use crate::matching::error::{MAX_K, Weights, error_scale, gradients, gradients_to, patch_error, quantise};
 use crate::tileset::TileSet;
 
 /// Which k x k generator builds combined tiles.
@@ -93,20 +93,25 @@ impl Problem {
 
     /// The quantised densities of a complete colouring, each cell at its nearest variant.
     pub fn densities(&self, cells: &[[u8; 4]]) -> Vec<u16> {
-        cells.iter().enumerate().map(|(c, &t)| self.nearest(c, self.index(t)).1).collect()
+        let mut out = vec![0; cells.len()];
+        self.densities_into(cells, &mut out);
+        out
+    }
+
+    /// [`Self::densities`] into `out` (one per cell).
+    pub fn densities_into(&self, cells: &[[u8; 4]], out: &mut [u16]) {
+        for (c, (&t, d)) in cells.iter().zip(out).enumerate() {
+            *d = self.nearest(c, self.index(t)).1;
+        }
     }
 
     /// The integer Eq. 1 error of quantised tile densities (the tile's gradients on the stack:
     /// this runs for every trial of the searches).
     fn tile_error(&self, tile: &[u16]) -> u32 {
-        let inner = self.k.saturating_sub(1);
-        let mut grad = [0u32; (MAX_K - 1) * (MAX_K - 1)];
-        for i in 0..inner {
-            for j in 0..inner {
-                grad[i * inner + j] = gradient2(tile, self.k, i, j);
-            }
-        }
-        patch_error(&self.target, &self.target_grad, tile, &grad[..inner * inner], self.k, self.weights)
+        let mut room = [0u32; (MAX_K - 1) * (MAX_K - 1)];
+        let grad = &mut room[..(self.k - 1).pow(2)];
+        gradients_to(tile, self.k, grad);
+        patch_error(&self.target, &self.target_grad, tile, grad, self.k, self.weights)
     }
 
     /// The variants of a colouring: the nearest per cell, then single-cell changes while they

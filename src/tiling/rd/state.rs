@@ -97,7 +97,6 @@ impl State {
             .par_iter()
             .map(|&b| {
                 let (h, v) = self.local_edges(t.pad, b);
-                let before = BlockSolution { cost: 0.0, pieces: Vec::new(), h: h.clone(), v: v.clone() };
                 let (problem, mut freed) = self.problem(t, b, true);
                 let mut after = memo.solve(b, &problem.as_problem(t, lambda), &h, &v);
                 if !freed.iter().all(|f| f.holds(&after, bs)) {
@@ -106,12 +105,12 @@ impl State {
                     freed.clear();
                 }
                 let pieces = self.place(t, b, &after);
-                Step { block: b, before, after, freed, pieces }
+                Step { block: b, before: (h, v), after, freed, pieces }
             })
             .collect();
         let mut changed = Vec::new();
-        for Step { block: b, before, after, freed, pieces } in steps {
-            if after.h != before.h || after.v != before.v || pieces != self.pieces[b] {
+        for Step { block: b, before: (h, v), after, freed, pieces } in steps {
+            if after.h != h || after.v != v || pieces != self.pieces[b] {
                 changed.push(b);
             }
             self.apply(t.pad, b, &after, pieces);
@@ -298,11 +297,11 @@ fn piece_sides(edges: &EdgeGrid, p: &Piece) -> [u8; 4] {
 }
 
 /// One block's step in a phase (see [`State::block_phase`]): computed in parallel, applied in
-/// order. `before` holds the block's edges as they were; `pieces`, the solution's pieces with
-/// their tiles looked up.
+/// order. `before` holds the block's local edges (h, v) as they were; `pieces`, the solution's
+/// pieces with their tiles looked up.
 struct Step {
     block: usize,
-    before: BlockSolution,
+    before: (Vec<u8>, Vec<u8>),
     after: BlockSolution,
     freed: Vec<Freed>,
     pieces: Vec<Piece>,
