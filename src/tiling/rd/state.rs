@@ -84,7 +84,8 @@ impl State {
 
     /// One phase of block steps: every block in `blocks` is solved against the current state (they
     /// must be two blocks apart, so that none reads what another writes) and the results applied.
-    /// Returns the blocks whose edges or pieces changed.
+    /// Returns the blocks whose edges or pieces changed (a freed piece retiled or given other
+    /// sides changes its block).
     ///
     /// The side a combined piece beyond the border turns to the block is free in the step, priced
     /// by the change of that piece's best error with the new side (see [`Freed`]); a solution that
@@ -113,9 +114,18 @@ impl State {
             if after.h != h || after.v != v || pieces != self.pieces[b] {
                 changed.push(b);
             }
+            let was: Vec<(Piece, [u8; 4])> = freed
+                .iter()
+                .map(|f| self.pieces[f.block][f.index])
+                .map(|p| (p, piece_sides(&self.edges, &p)))
+                .collect();
             self.apply(t.pad, b, &after, pieces);
-            for f in freed {
+            for (f, (p, sides)) in freed.into_iter().zip(was) {
                 self.retile(t, f.block, f.index);
+                // The piece's block changed too: its neighbours read the piece's sides and tile.
+                if self.pieces[f.block][f.index] != p || piece_sides(&self.edges, &p) != sides {
+                    changed.push(f.block);
+                }
             }
         }
         changed
@@ -190,7 +200,7 @@ impl State {
     /// Gathers block `b`'s subproblem: cell errors (and which cells are real) and the unary costs
     /// of its border edges from the cells beyond; with `free`, also the sides of the combined
     /// pieces beyond that [`Freed`] allows (returned), else every combined piece's side is held.
-    fn problem(&self, t: &Tables, b: usize, free: bool) -> (OwnedProblem, Vec<Freed>) {
+    pub(super) fn problem(&self, t: &Tables, b: usize, free: bool) -> (OwnedProblem, Vec<Freed>) {
         let pad = t.pad;
         let (bs, n) = (pad.block, t.colors);
         let nt = n.pow(4);
@@ -286,7 +296,7 @@ fn beyond(pad: &Padded, x0: usize, y0: usize, side: usize, pos: usize) -> Option
 }
 
 /// The side colours (north, east, south, west) the edges give a combined piece.
-fn piece_sides(edges: &EdgeGrid, p: &Piece) -> [u8; 4] {
+pub(super) fn piece_sides(edges: &EdgeGrid, p: &Piece) -> [u8; 4] {
     let cols = edges.cols;
     [
         edges.h[p.y * cols + p.x],
@@ -314,13 +324,13 @@ struct Step {
 /// one of the blocks a phase solves (those lie two apart in both directions), and a piece that
 /// fills its block is freed only from the block east or south of it, so the phase's steps stay
 /// independent.
-struct Freed {
-    side: usize,
-    pos: usize,
-    len: usize,
+pub(super) struct Freed {
+    pub side: usize,
+    pub pos: usize,
+    pub len: usize,
     /// The piece: block and index in its list.
-    block: usize,
-    index: usize,
+    pub block: usize,
+    pub index: usize,
 }
 
 impl Freed {
@@ -337,10 +347,10 @@ impl Freed {
 }
 
 /// The owned buffers of a [`BlockProblem`].
-struct OwnedProblem {
-    cell: Vec<f32>,
-    counted: Vec<bool>,
-    unary: Vec<f32>,
+pub(super) struct OwnedProblem {
+    pub cell: Vec<f32>,
+    pub counted: Vec<bool>,
+    pub unary: Vec<f32>,
     x0: usize,
     y0: usize,
 }
@@ -439,9 +449,10 @@ mod tests {
         }
     }
 
-    /// Block phases with the sides of the pieces beyond freed never raise the objective and
-    /// always leave every piece fitting its edges, on random maps from tilings made at a high
-    /// price (many combined pieces whose sides the lower price wants changed).
+    /// Block phases with the sides of the pieces beyond freed never raise the objective, always
+    /// leave every piece fitting its edges and name every block whose pieces changed (those
+    /// beyond retiled included), on random maps from tilings made at a high price (many
+    /// combined pieces whose sides the lower price wants changed).
     #[test]
     fn block_phases_never_raise_the_objective_and_keep_pieces_whole() {
         let set = super::super::rcs_set();
@@ -464,7 +475,11 @@ mod tests {
                             .filter(|&b| (b % across) % 2 == phase % 2 && (b / across) % 2 == phase / 2)
                             .collect();
                         let before = engine.objective(&s, lambda);
-                        s.block_phase(&t, lambda, &chosen);
+                        let pieces = s.pieces.clone();
+                        let changed = s.block_phase(&t, lambda, &chosen);
+                        for b in (0..blocks).filter(|&b| s.pieces[b] != pieces[b]) {
+                            assert!(changed.contains(&b), "case {case}, lambda {lambda}: block {b} changed unsaid");
+                        }
                         let after = engine.objective(&s, lambda);
                         assert!(after <= before + 1e-3, "case {case}, lambda {lambda}: {before} -> {after}");
                         assert_pieces_fit(&engine, &s);
