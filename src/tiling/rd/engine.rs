@@ -3,7 +3,7 @@
 //! elementary cells, until a sweep stops paying; and the plan of a finished state.
 
 use super::cells::{CellTable, Padded, PaddedCost};
-use super::pieces::PieceTable;
+use super::pieces::{Changes, PieceTable, TableChanges};
 use super::state::{Piece, State, Tables, tuple_index};
 use crate::density::{DensityMap, Mapping};
 use crate::plan::{Placement, Plan};
@@ -59,17 +59,33 @@ impl<'a> Engine<'a> {
     }
 
     /// This engine with `tiles` added to its set, allowed: the tables of the tiles it has are
-    /// kept, and only the new tiles' errors computed (the same tables as [`Self::new`] makes).
-    pub fn with_tiles(self, tiles: Vec<CombinedTile>, sizes: &[usize]) -> Self {
+    /// kept, and only the new tiles' errors computed (the same tables as [`Self::new`] makes);
+    /// and which entries of them fell.
+    pub fn with_tiles(self, tiles: Vec<CombinedTile>, sizes: &[usize]) -> (Self, TableChanges) {
         let Engine { mut set, pad, mut allowed, cells, two, four } = self;
         let from = set.combined.len();
         allowed.combined.extend(tiles.iter().map(|_| true));
         set.combined.extend(tiles);
         let table = |old: Option<PieceTable>, k: usize| {
-            if lays(sizes, pad, k) { PieceTable::extended(old, &set, pad, k, &allowed.combined, from) } else { old }
+            if !lays(sizes, pad, k) {
+                return (old, None);
+            }
+            match PieceTable::extended(old, &set, pad, k, &allowed.combined, from) {
+                Some((table, changes)) => (Some(table), Some(changes)),
+                None => (None, None),
+            }
         };
-        let (two, four) = (table(two, 2), table(four, 4));
-        Engine { set, pad, allowed, cells, two, four }
+        let ((two, two_changes), (four, four_changes)) = (table(two, 2), table(four, 4));
+        (Engine { set, pad, allowed, cells, two, four }, TableChanges { two: two_changes, four: four_changes })
+    }
+
+    /// Which entries of this engine's piece tables differ from those of `old` (an engine on the
+    /// same grid with the same cell table).
+    pub fn changes_from(&self, old: &Engine) -> TableChanges {
+        TableChanges {
+            two: Changes::between(old.two.as_ref(), self.two.as_ref()),
+            four: Changes::between(old.four.as_ref(), self.four.as_ref()),
+        }
     }
 
     pub fn tables(&self) -> Tables<'_> {
@@ -104,10 +120,22 @@ impl<'a> Engine<'a> {
     /// it mostly only trades ties (edges of equal cost), which would send the block steps round
     /// again for nothing.
     pub fn descend(&self, s: &mut State, lambda: f32, stop: &Stop) {
+        self.descend_from(s, lambda, stop, self.all_unsettled());
+    }
+
+    /// Every block unsettled: the start of a descent that knows nothing of the state.
+    pub fn all_unsettled(&self) -> Vec<bool> {
+        vec![true; (self.pad.cols / self.pad.block) * (self.pad.rows / self.pad.block)]
+    }
+
+    /// [`Self::descend`] with only the blocks `dirty` says (row-major) in its first sweep: the
+    /// others must be settled, each holding what its step would give (see [`State::unsettled`]).
+    /// Returns the blocks still unsettled at its end (the descent stops once a sweep stops
+    /// paying, and blocks beside the last changes may not have been stepped again).
+    pub fn descend_from(&self, s: &mut State, lambda: f32, stop: &Stop, mut dirty: Vec<bool>) -> Vec<bool> {
         let pad = self.pad;
         let (across, down) = (pad.cols / pad.block, pad.rows / pad.block);
         let t = self.tables();
-        let mut dirty = vec![true; across * down];
         let mut before = self.objective(s, lambda);
         let mut strips = true;
         for _ in (0..MAX_SWEEPS).take_while(|_| !stop.requested()) {
@@ -149,6 +177,7 @@ impl<'a> Engine<'a> {
                 break;
             }
         }
+        dirty
     }
 
     /// The strip moves' constraints: elementary real cells are active; every edge of a cell under

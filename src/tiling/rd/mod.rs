@@ -29,6 +29,7 @@ mod pieces;
 mod refit;
 mod search;
 mod select;
+mod settle;
 mod state;
 
 pub use block::{BlockProblem, BlockSolution, MAX_COLORS, solve as solve_block};

@@ -55,7 +55,7 @@ impl PieceTable {
 
     /// `table` with the allowed tiles of `set.combined[from..]` added (the tiles before them
     /// unchanged since it was made): the same table as [`Self::new`] makes, computing only
-    /// the new candidates' errors.
+    /// the new candidates' errors; and which of its entries changed (they only fall).
     pub fn extended(
         table: Option<Self>,
         set: &TileSet,
@@ -63,12 +63,17 @@ impl PieceTable {
         k: usize,
         allowed: &[bool],
         from: usize,
-    ) -> Option<Self> {
-        let Some(mut table) = table else { return Self::new(set, pad, k, allowed) };
+    ) -> Option<(Self, Changes)> {
+        let Some(mut table) = table else {
+            return Self::new(set, pad, k, allowed).map(|t| {
+                let changes = Changes::between(None, Some(&t)).expect("a table");
+                (t, changes)
+            });
+        };
         let first = table.candidates.len();
         table.add(Self::candidates(set, k, allowed, from));
-        table.lower(pad, first);
-        Some(table)
+        let changes = table.lower(pad, first);
+        Some((table, changes))
     }
 
     /// The allowed tiles of side `k` from `set.combined[from..]`, each in its four rotations.
@@ -97,21 +102,28 @@ impl PieceTable {
         }
     }
 
-    /// Lowers every superpixel's best errors to those of the candidates from `first` on.
-    fn lower(&mut self, pad: &Padded, first: usize) {
+    /// Lowers every superpixel's best errors to those of the candidates from `first` on; returns
+    /// the entries that fell.
+    fn lower(&mut self, pad: &Padded, first: usize) -> Changes {
         let mut best = std::mem::take(&mut self.best);
-        best.par_chunks_mut(self.tuples).enumerate().for_each(|(sp, row)| {
-            let (i, j) = (sp % self.across, sp / self.across);
-            if let Some(patch) = self.patch(pad, i, j) {
-                for c in &self.candidates[first..] {
-                    let e = error(&patch, &c.density);
-                    if e < row[c.tuple] {
-                        row[c.tuple] = e;
+        let mut changes = Changes::none(best.len() / self.tuples, self.tuples);
+        let words = changes.words;
+        best.par_chunks_mut(self.tuples).zip(changes.changed.par_chunks_mut(words)).enumerate().for_each(
+            |(sp, (row, bits))| {
+                let (i, j) = (sp % self.across, sp / self.across);
+                if let Some(patch) = self.patch(pad, i, j) {
+                    for c in &self.candidates[first..] {
+                        let e = error(&patch, &c.density);
+                        if e < row[c.tuple] {
+                            row[c.tuple] = e;
+                            bits[c.tuple / 64] |= 1 << (c.tuple % 64);
+                        }
                     }
                 }
-            }
-        });
+            },
+        );
         self.best = best;
+        changes
     }
 
     /// The targets of superpixel (i, j), or `None` when a piece may not cover it.
@@ -149,6 +161,66 @@ impl PieceTable {
     }
 }
 
+/// Which entries of a piece table changed from one version of it to the next, per superpixel
+/// (row-major, as the table's): a bit per side tuple. The
+/// block steps such a change can alter are those [`super::state::State::unsettled`] marks.
+#[derive(Debug, PartialEq)]
+pub struct Changes {
+    /// `u64` words per superpixel.
+    words: usize,
+    /// Bit `t % 64` of word `sp * words + t / 64`: whether tuple t's entry of superpixel sp
+    /// changed.
+    changed: Vec<u64>,
+}
+
+impl Changes {
+    fn none(superpixels: usize, tuples: usize) -> Self {
+        let words = tuples.div_ceil(64);
+        Changes { words, changed: vec![0; superpixels * words] }
+    }
+
+    /// The changes from `old` to `new`, tables of one size on one grid (`None`: a table with
+    /// every entry infinite); `None` when both are.
+    pub fn between(old: Option<&PieceTable>, new: Option<&PieceTable>) -> Option<Self> {
+        let tuples = new.or(old)?.tuples;
+        let entry = |t: Option<&PieceTable>, i: usize| t.map_or(f32::INFINITY, |t| t.best[i]);
+        let mut changes = Changes::none(new.or(old)?.best.len() / tuples, tuples);
+        let words = changes.words;
+        changes.changed.par_chunks_mut(words).enumerate().for_each(|(sp, bits)| {
+            for t in
+                (0..tuples).filter(|&t| entry(old, sp * tuples + t).to_bits() != entry(new, sp * tuples + t).to_bits())
+            {
+                bits[t / 64] |= 1 << (t % 64);
+            }
+        });
+        Some(changes)
+    }
+
+    /// Whether the entry of tuple `tuple` of superpixel `sp` changed.
+    #[inline]
+    pub fn changed(&self, sp: usize, tuple: usize) -> bool {
+        self.changed[sp * self.words + tuple / 64] >> (tuple % 64) & 1 == 1
+    }
+
+    /// The bits of superpixel `sp`: bit `t % 64` of word `t / 64` for tuple t.
+    #[inline]
+    pub fn row(&self, sp: usize) -> &[u64] {
+        &self.changed[sp * self.words..][..self.words]
+    }
+}
+
+/// The changes of an engine's piece tables of sides 2 and 4 (see [`Changes`]).
+pub struct TableChanges {
+    pub two: Option<Changes>,
+    pub four: Option<Changes>,
+}
+
+impl TableChanges {
+    pub fn of(&self, k: usize) -> Option<&Changes> {
+        if k == 4 { self.four.as_ref() } else { self.two.as_ref() }
+    }
+}
+
 /// Sum of |target - density| over a piece's cells, in a fixed order (deterministic).
 #[inline]
 fn error(patch: &[f32], density: &[f32]) -> f32 {
@@ -178,7 +250,8 @@ mod tests {
     use crate::density::DensityMap;
 
     /// A table extended by tiles is the table of all the tiles: the same candidates in the same
-    /// order and the same best errors, with some tiles not allowed, for both sizes.
+    /// order and the same best errors, with some tiles not allowed, for both sizes; the entries
+    /// it says changed are those that differ between the tables before and after.
     #[test]
     fn an_extended_table_is_the_table_of_all_tiles() {
         let set = super::super::rcs_set();
@@ -186,18 +259,37 @@ mod tests {
         let density = (0..cols * rows).map(|i| ((i * 37 % 101) as f32 / 100.0).clamp(0.0, 1.0)).collect();
         let pad = Padded::new(&DensityMap::new(cols, rows, density), 4, None);
         let allowed: Vec<bool> = (0..set.combined.len()).map(|i| i % 3 != 1).collect();
+        // Whether some entry fell, and whether some did not (not a trivial case).
+        let mut seen = [false; 2];
         for k in [2, 4] {
             let all = PieceTable::new(&set, &pad, k, &allowed).unwrap();
             for from in [0, set.combined.len() / 3, set.combined.len() - 5] {
                 let mut first = set.clone();
                 first.combined.truncate(from);
                 let start = PieceTable::new(&first, &pad, k, &allowed[..from]);
-                let extended = PieceTable::extended(start, &set, &pad, k, &allowed, from).unwrap();
+                let before = PieceTable::new(&first, &pad, k, &allowed[..from]);
+                let (extended, changes) = PieceTable::extended(start, &set, &pad, k, &allowed, from).unwrap();
                 let key =
                     |t: &PieceTable| t.candidates.iter().map(|c| (c.tile, c.rotation, c.tuple)).collect::<Vec<_>>();
                 assert_eq!(key(&extended), key(&all), "k {k}, from {from}");
                 assert_eq!(extended.best, all.best, "k {k}, from {from}");
+                // The entries that fell as the tiles were added: those a plain comparison of the
+                // tables finds (no entry rises when tiles are added).
+                let diff = Changes::between(before.as_ref(), Some(&all));
+                assert_eq!(Some(&changes), diff.as_ref(), "k {k}, from {from}");
+                let (sps, tuples) = (all.best.len() / all.tuples, all.tuples);
+                let flags: Vec<bool> = (0..sps * tuples).map(|i| changes.changed(i / tuples, i % tuples)).collect();
+                seen[0] |= flags.iter().any(|&f| f);
+                seen[1] |= flags.iter().any(|&f| !f);
+                for sp in 0..sps {
+                    let was = |t: usize| before.as_ref().map_or(f32::INFINITY, |b| b.best[sp * tuples + t]);
+                    let now = |t: usize| all.best[sp * tuples + t];
+                    for t in 0..tuples {
+                        assert_eq!(changes.changed(sp, t), now(t) != was(t), "k {k}, from {from}, {sp} {t}");
+                    }
+                }
             }
         }
+        assert_eq!(seen, [true, true]);
     }
 }

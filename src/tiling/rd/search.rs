@@ -125,10 +125,11 @@ pub fn tile_rd(
         Aim::Lambda(l) => {
             let l = l as f32;
             let mut s = start.clone();
-            base.descend(&mut s, l, &opts.stop);
-            let (engine, s, dynamic) = search.with_dynamic(base, s, l);
-            let (engine, s, mu) = search.within_types(engine, s, l);
-            let (engine, s) = search.refitted(engine, s, l, &|_: &Engine, _: &State, _: &State| true, REFIT_ROUNDS);
+            let unsettled = base.descend_from(&mut s, l, &opts.stop, base.all_unsettled());
+            let (engine, s, dynamic, unsettled) = search.with_dynamic(base, s, l, unsettled);
+            let (engine, s, mu, unsettled) = search.within_types(engine, s, l, unsettled);
+            let keep = |_: &Engine, _: &State, _: &State| true;
+            let (engine, s) = search.refitted(engine, s, l, &keep, REFIT_ROUNDS, unsettled);
             (engine, s, l, mu, dynamic)
         }
         Aim::Pieces(p) => {
@@ -137,7 +138,8 @@ pub fn tile_rd(
                 search.budgeted(base, &start, &gap, Direction::Down).ok_or_else(|| search.missed_pieces(p, p_min))?;
             let (l, s) = search.polish(&engine, (l, s), &gap);
             let less_error = |e: &Engine, next: &State, s: &State| gap(e, next) <= 0.0 && e.error(next) <= e.error(s);
-            let (engine, s) = search.refitted(engine, s, l, &less_error, REFIT_ROUNDS);
+            let unsettled = engine.all_unsettled();
+            let (engine, s) = search.refitted(engine, s, l, &less_error, REFIT_ROUNDS, unsettled);
             (engine, s, l, mu, dynamic)
         }
         Aim::Error(bound) => {
@@ -148,7 +150,8 @@ pub fn tile_rd(
             let fewer_pieces = |e: &Engine, next: &State, s: &State| {
                 gap(e, next) <= 0.0 && next.pieces_count(e.pad) <= s.pieces_count(e.pad)
             };
-            let (engine, s) = search.refitted(engine, s, l, &fewer_pieces, REFIT_ROUNDS);
+            let unsettled = engine.all_unsettled();
+            let (engine, s) = search.refitted(engine, s, l, &fewer_pieces, REFIT_ROUNDS, unsettled);
             (engine, s, l, mu, dynamic)
         }
     };
@@ -405,15 +408,11 @@ impl Search<'_> {
         let prior = PRIOR_SLOPE * direction.slope_sign();
         let first = self.search(&base, Seed::From(start), gap, direction, whole, (FIRST_STEPS, FIRST_TOL, prior))?;
         let l1 = first.lambda;
-        let (engine, s, dynamic) = self.with_dynamic(base, first.state, l1);
-        let (engine, s, mu) = self.within_types(engine, s, l1);
-        let (engine, s) = self.refitted(
-            engine,
-            s,
-            l1,
-            &|e: &Engine, next: &State, _: &State| gap(e, next) <= 0.0,
-            REFIT_ROUNDS_BEFORE,
-        );
+        let unsettled = base.all_unsettled();
+        let (engine, s, dynamic, unsettled) = self.with_dynamic(base, first.state, l1, unsettled);
+        let (engine, s, mu, unsettled) = self.within_types(engine, s, l1, unsettled);
+        let keep = |e: &Engine, next: &State, _: &State| gap(e, next) <= 0.0;
+        let (engine, s) = self.refitted(engine, s, l1, &keep, REFIT_ROUNDS_BEFORE, unsettled);
         let l = l1 as f64;
         let near = ((l / 4.0).max(LAMBDA_MIN), (l * 4.0).min(LAMBDA_MAX));
         let far = match direction {
@@ -452,7 +451,9 @@ impl Search<'_> {
     /// same pieces): a budget's last rounds keep a tiling that still meets it and is better for
     /// it (less error within a piece budget, fewer pieces within an error bound), since a lower
     /// objective at the same price can trade error for pieces; until a round stops paying,
-    /// `rounds` at most.
+    /// `rounds` at most. `unsettled` marks the blocks of `s` that may not be settled under
+    /// `engine` at `lambda` (see [`State::unsettled`]); a round's descent steps first only those
+    /// and the blocks the refitted tiles could change.
     fn refitted<'p>(
         &self,
         mut engine: Engine<'p>,
@@ -460,6 +461,7 @@ impl Search<'_> {
         lambda: f32,
         keep: Keep,
         rounds: usize,
+        mut unsettled: Vec<bool>,
     ) -> (Engine<'p>, State) {
         for _ in (0..rounds).take_while(|_| !self.opts.stop.requested()) {
             let fitted = refit(&engine, &s);
@@ -467,16 +469,18 @@ impl Search<'_> {
                 break;
             }
             let before = engine.objective(&s, lambda);
-            let (pad, allowed) = (engine.pad, engine.allowed.clone());
-            let mut set = engine.set;
+            let mut set = engine.set.clone();
             for (i, tile) in fitted {
                 set.combined[i] = tile;
             }
-            engine = Engine::new(set, pad, allowed, &self.opts.sizes);
+            let refitted = Engine::new(set, engine.pad, engine.allowed.clone(), &self.opts.sizes);
+            s.unsettled(&refitted.tables(), &refitted.changes_from(&engine), lambda, &mut unsettled);
+            engine = refitted;
             let mut next = s.clone();
-            engine.descend(&mut next, lambda, &self.opts.stop);
+            let left = engine.descend_from(&mut next, lambda, &self.opts.stop, unsettled.clone());
+            // A tiling not kept is the one before the descent, with the blocks marked before it.
             if keep(&engine, &next, &s) {
-                s = next;
+                (s, unsettled) = (next, left);
             }
             if before - engine.objective(&s, lambda) <= REFIT_GAIN * before {
                 break;
@@ -510,24 +514,38 @@ impl Search<'_> {
 
     /// Dynamic tiles (section 5.2) for the superpixels of each size that pay most, clustered into
     /// `opts.dynamic` groups per size, in [`DYNAMIC_ROUNDS`] rounds (each aims at what the tiles
-    /// of the rounds before still leave); the state descends again after each.
-    fn with_dynamic<'p>(&self, mut engine: Engine<'p>, mut s: State, lambda: f32) -> (Engine<'p>, State, usize) {
+    /// of the rounds before still leave); the state descends again after each, stepping first
+    /// the blocks `unsettled` marks (see [`Self::refitted`]) and those the new tiles could
+    /// change. Returns the tiles added and the blocks unsettled at the end.
+    fn with_dynamic<'p>(
+        &self,
+        mut engine: Engine<'p>,
+        mut s: State,
+        lambda: f32,
+        mut unsettled: Vec<bool>,
+    ) -> (Engine<'p>, State, usize, Vec<bool>) {
         let mut added = 0;
         for _ in (0..DYNAMIC_ROUNDS).take_while(|_| !self.opts.stop.requested()) {
-            let (e, next, n) = self.dynamic_round(engine, s, lambda);
-            (engine, s, added) = (e, next, added + n);
+            let (e, next, n, left) = self.dynamic_round(engine, s, lambda, unsettled);
+            (engine, s, added, unsettled) = (e, next, added + n, left);
             if n == 0 {
                 break;
             }
         }
-        (engine, s, added)
+        (engine, s, added, unsettled)
     }
 
     /// One round of [`Self::with_dynamic`].
-    fn dynamic_round<'p>(&self, engine: Engine<'p>, mut s: State, lambda: f32) -> (Engine<'p>, State, usize) {
+    fn dynamic_round<'p>(
+        &self,
+        engine: Engine<'p>,
+        mut s: State,
+        lambda: f32,
+        mut unsettled: Vec<bool>,
+    ) -> (Engine<'p>, State, usize, Vec<bool>) {
         let opts = self.opts;
         if opts.dynamic == 0 {
-            return (engine, s, 0);
+            return (engine, s, 0, unsettled);
         }
         let pad = self.pad;
         let may =
@@ -556,7 +574,7 @@ impl Search<'_> {
             }
         }
         if new.is_empty() {
-            return (engine, s, 0);
+            return (engine, s, 0, unsettled);
         }
         // Ids after those of the warm start's dynamic tiles.
         let mut taken: std::collections::HashSet<String> = engine.set.combined.iter().map(|t| t.id.clone()).collect();
@@ -565,16 +583,23 @@ impl Search<'_> {
             taken.insert(t.id.clone());
         }
         let added = new.len();
-        let engine = engine.with_tiles(new, &opts.sizes);
-        engine.descend(&mut s, lambda, &self.opts.stop);
-        (engine, s, added)
+        let (engine, changes) = engine.with_tiles(new, &opts.sizes);
+        s.unsettled(&engine.tables(), &changes, lambda, &mut unsettled);
+        let unsettled = engine.descend_from(&mut s, lambda, &self.opts.stop, unsettled);
+        (engine, s, added, unsettled)
     }
 
     /// Meets `opts.max_types` (see [`super::select`]): up to two rounds that count only the RES
     /// tiles in use, then, unless the types allowed already fit, one that counts them all, so that
     /// no later tiling with these tiles can exceed the budget.
-    fn within_types<'p>(&self, mut engine: Engine<'p>, mut s: State, lambda: f32) -> (Engine<'p>, State, Option<f64>) {
-        let Some(budget) = self.opts.max_types else { return (engine, s, None) };
+    fn within_types<'p>(
+        &self,
+        mut engine: Engine<'p>,
+        mut s: State,
+        lambda: f32,
+        mut unsettled: Vec<bool>,
+    ) -> (Engine<'p>, State, Option<f64>, Vec<bool>) {
+        let Some(budget) = self.opts.max_types else { return (engine, s, None, unsettled) };
         let mut mu = None;
         for strict in [false, false, true] {
             let (c, e) = select::used(&engine, &s);
@@ -587,9 +612,9 @@ impl Search<'_> {
             mu = Some(worth);
             let pad = engine.pad;
             engine = Engine::new(engine.set, pad, allowed, &self.opts.sizes);
-            engine.descend(&mut s, lambda, &self.opts.stop);
+            unsettled = engine.descend_from(&mut s, lambda, &self.opts.stop, engine.all_unsettled());
         }
-        (engine, s, mu)
+        (engine, s, mu, unsettled)
     }
 }
 
