@@ -392,7 +392,7 @@ pub fn generate(p: &Problem) -> Vec<[u8; 4]> {
 }
 
 /// The least alpha E_avg + beta E_max colourings per threshold that can still win, the overall
-/// optimum first.
+/// optimum first, each once.
 fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
     let tuples = p.n.pow(4);
     let err: Vec<Vec<u32>> = (0..p.k * p.k).map(|c| (0..tuples).map(|t| p.cell_error(c, t)).collect()).collect();
@@ -418,7 +418,15 @@ fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
         threshold = err.iter().flatten().copied().filter(|&x| x > m).min();
     }
     found.sort_by_key(|f| f.0);
-    found.into_iter().map(|f| f.1).collect()
+    // Thresholds often give the same colouring (two in five on the dynamic tiles of a photo):
+    // each is refined once, at its first place (which is where the best would be taken from).
+    let mut distinct: Vec<Vec<[u8; 4]>> = Vec::with_capacity(found.len());
+    for (_, cells) in found {
+        if !distinct.contains(&cells) {
+            distinct.push(cells);
+        }
+    }
+    distinct
 }
 
 #[cfg(test)]
@@ -537,6 +545,34 @@ mod tests {
                 assert_eq!(&generate(&p), first, "class {c}, weights {weights:?}");
             }
         }
+    }
+
+    /// The colourings refined are each a different one, in the order of their alpha E_avg +
+    /// beta E_max scores (4 x 4 tiles of every class, patches whose thresholds give the same
+    /// colouring again; some give several colourings).
+    #[test]
+    fn the_optima_refined_are_distinct_and_in_order() {
+        let set = TileSet::build(TileSetParams::default()).unwrap();
+        let k = 4;
+        let mut several = 0;
+        for c in 0..set.classes.len() {
+            for (i, w) in [UNIFORM, GRADIENT].into_iter().enumerate() {
+                let patch: Vec<f64> =
+                    (0..k * k).map(|j| 0.2 + 0.6 * ((j * 29 + 5 * c + 3 * i) % 13) as f64 / 12.0).collect();
+                let p = Problem::new(&set, &Request { k, sides: set.classes.rep(c), patch: &patch, weights: w });
+                let score = |cells: &[[u8; 4]]| {
+                    let e: Vec<u32> = cells.iter().enumerate().map(|(c, &t)| p.cell_error(c, p.index(t))).collect();
+                    avg_max(&p, e.iter().map(|&x| x as u64).sum(), *e.iter().max().unwrap())
+                };
+                let optima = avg_max_optima(&p);
+                for (j, cells) in optima.iter().enumerate() {
+                    assert!(!optima[..j].contains(cells), "class {c}, weights {w:?}: colouring {j} again");
+                }
+                assert!(optima.windows(2).all(|o| score(&o[0]) <= score(&o[1])), "class {c}, weights {w:?}");
+                several += (optima.len() > 1) as usize;
+            }
+        }
+        assert!(several > 0);
     }
 
     /// The dynamic programme's alpha E_avg + beta E_max optimum equals brute force (k = 2, 3).
