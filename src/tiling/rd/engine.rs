@@ -47,6 +47,8 @@ pub struct Engine<'a> {
     pub cells: CellTable,
     pub two: Option<PieceTable>,
     pub four: Option<PieceTable>,
+    /// Each combined tile's cell densities in each rotation, as laid (see [`Self::densities`]).
+    laid: Vec<[Vec<f32>; 4]>,
 }
 
 impl<'a> Engine<'a> {
@@ -55,14 +57,16 @@ impl<'a> Engine<'a> {
         let cells = CellTable::new(&set, &allowed.elementary);
         let table = |k: usize| lays(sizes, pad, k).then(|| PieceTable::new(&set, pad, k, &allowed.combined)).flatten();
         let (two, four) = (table(2), table(4));
-        Engine { set, pad, allowed, cells, two, four }
+        let laid = set.combined.iter().map(laid).collect();
+        Engine { set, pad, allowed, cells, two, four, laid }
     }
 
     /// This engine with `tiles` added to its set, allowed: the tables of the tiles it has are
     /// kept, and only the new tiles' errors computed (the same tables as [`Self::new`] makes);
     /// and which entries of them fell.
     pub fn with_tiles(self, tiles: Vec<CombinedTile>, sizes: &[usize]) -> (Self, TableChanges) {
-        let Engine { mut set, pad, mut allowed, cells, two, four } = self;
+        let Engine { mut set, pad, mut allowed, cells, two, four, mut laid } = self;
+        laid.extend(tiles.iter().map(self::laid));
         let from = set.combined.len();
         allowed.combined.extend(tiles.iter().map(|_| true));
         set.combined.extend(tiles);
@@ -76,7 +80,7 @@ impl<'a> Engine<'a> {
             }
         };
         let ((two, two_changes), (four, four_changes)) = (table(two, 2), table(four, 4));
-        (Engine { set, pad, allowed, cells, two, four }, TableChanges { two: two_changes, four: four_changes })
+        (Engine { set, pad, allowed, cells, two, four, laid }, TableChanges { two: two_changes, four: four_changes })
     }
 
     /// Which entries of this engine's piece tables differ from those of `old` (an engine on the
@@ -99,9 +103,8 @@ impl<'a> Engine<'a> {
     }
 
     /// The cell densities of a piece as laid.
-    pub fn densities(&self, p: &Piece) -> Vec<f32> {
-        let t = &self.set.combined[p.tile];
-        rotate_square(&t.density, t.k, p.rotation).iter().map(|&d| d as f32).collect()
+    pub fn densities(&self, p: &Piece) -> &[f32] {
+        &self.laid[p.tile][p.rotation as usize]
     }
 
     /// Total cell error of `s` with this engine's tiles (see [`State::error`]).
@@ -292,6 +295,11 @@ impl<'a> Engine<'a> {
             })
             .collect()
     }
+}
+
+/// A combined tile's cell densities in each rotation (as `f32`, the tables' precision).
+fn laid(t: &CombinedTile) -> [Vec<f32>; 4] {
+    std::array::from_fn(|r| rotate_square(&t.density, t.k, r as u8).iter().map(|&d| d as f32).collect())
 }
 
 /// The edges of `edges` around every cell that `covered` selects (row-major index), [`FREE`]

@@ -54,7 +54,7 @@ impl State {
     }
 
     /// Total cell error of the real cells (elementary cells at their nearest allowed variant).
-    pub fn error(&self, t: &Tables, densities: &(dyn Fn(&Piece) -> Vec<f32> + Sync)) -> f64 {
+    pub fn error<'d>(&self, t: &Tables, densities: &(dyn Fn(&Piece) -> &'d [f32] + Sync)) -> f64 {
         let pad = t.pad;
         let n = t.colors;
         let cells: f64 = (0..pad.real_rows)
