@@ -162,8 +162,8 @@ impl PieceTable {
 }
 
 /// Which entries of a piece table changed from one version of it to the next, per superpixel
-/// (row-major, as the table's): a bit per side tuple. The
-/// block steps such a change can alter are those [`super::state::State::unsettled`] marks.
+/// (row-major, as the table's): a bit per side tuple. The block steps such a change can alter are
+/// those [`super::state::State::unsettled`] marks.
 #[derive(Debug, PartialEq)]
 pub struct Changes {
     /// `u64` words per superpixel.
@@ -182,9 +182,10 @@ impl Changes {
     /// The changes from `old` to `new`, tables of one size on one grid (`None`: a table with
     /// every entry infinite); `None` when both are.
     pub fn between(old: Option<&PieceTable>, new: Option<&PieceTable>) -> Option<Self> {
-        let tuples = new.or(old)?.tuples;
+        let shape = new.or(old)?;
+        let tuples = shape.tuples;
         let entry = |t: Option<&PieceTable>, i: usize| t.map_or(f32::INFINITY, |t| t.best[i]);
-        let mut changes = Changes::none(new.or(old)?.best.len() / tuples, tuples);
+        let mut changes = Changes::none(shape.best.len() / tuples, tuples);
         let words = changes.words;
         changes.changed.par_chunks_mut(words).enumerate().for_each(|(sp, bits)| {
             for t in

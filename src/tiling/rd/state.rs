@@ -114,16 +114,13 @@ impl State {
             if after.h != h || after.v != v || pieces != self.pieces[b] {
                 changed.push(b);
             }
-            let was: Vec<(Piece, [u8; 4])> = freed
-                .iter()
-                .map(|f| self.pieces[f.block][f.index])
-                .map(|p| (p, piece_sides(&self.edges, &p)))
-                .collect();
+            let was: Vec<Piece> = freed.iter().map(|f| self.pieces[f.block][f.index]).collect();
             self.apply(t.pad, b, &after, pieces);
-            for (f, (p, sides)) in freed.into_iter().zip(was) {
+            for (f, p) in freed.into_iter().zip(was) {
                 self.retile(t, f.block, f.index);
-                // The piece's block changed too: its neighbours read the piece's sides and tile.
-                if self.pieces[f.block][f.index] != p || piece_sides(&self.edges, &p) != sides {
+                // The piece's block changed too: its neighbours read the piece's sides and tile
+                // (a tile as laid has one side tuple, so other sides are another tile or rotation).
+                if self.pieces[f.block][f.index] != p {
                     changed.push(f.block);
                 }
             }
