@@ -8,6 +8,7 @@ use wangfab::density::{DensityMap, LoadOptions, density_map, load_field};
 use wangfab::limits::number;
 use wangfab::matching::ScoreParams;
 use wangfab::plan::{DEFAULT_SIGMA, MAX_SIGMA};
+use wangfab::tileset::ClassMatch;
 use wangfab::tiling::{MultiScaleOptions, Strategy};
 
 /// The tiling engine: the rate-distortion tiler, or the psi pipeline with the global optimiser or
@@ -119,6 +120,7 @@ impl MultiScaleArgs {
                 ..ScoreParams::default()
             },
             generator: tileset.generator.into(),
+            class_match: ClassMatch::Generated,
             seed: tileset.seed,
             objective: self.objective.into(),
             sigma: self.sigma,

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::generate::{Generated, Generator, Request, generate, is_consistent};
+use super::generate::{Generated, Generator, Request, Screen, generate, is_consistent};
 use super::{BoundaryClasses, TileSet};
 use crate::Invalid;
 use crate::matching::assign;
@@ -141,13 +141,27 @@ pub struct PatchSet<'a> {
     pub slots: &'a [usize],
 }
 
-/// Generates, for every boundary class and every patch, a tile; then assigns the slots to classes
-/// by the Hungarian algorithm on the Eq. 1 errors. Returns one tile per class that got a slot
-/// (every class when there are at least as many slots as classes); `ids` names the tiles by class.
+/// How [`match_patches`] prices a (boundary class, patch) pair for the assignment.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ClassMatch {
+    /// Every pair's tile generated, the assignment on their Eq. 1 errors (section 4.3.3).
+    #[default]
+    Generated,
+    /// Every pair screened by the Eq. 1 error of its least-sum colouring ([`Screen`]: one path
+    /// search, no refinement), the assignment on those, and only the assigned pairs' tiles
+    /// generated: a tenth of the work for the 24 x 8 pairs of a round of dynamic tiles, and the
+    /// tiles differ where the screen ranks two classes of a patch otherwise than their tiles would.
+    Screened,
+}
+
+/// Generates, for every boundary class and every patch, a tile (or screens the pair, see
+/// [`ClassMatch`]); then assigns the slots to classes by the Hungarian algorithm on the Eq. 1
+/// errors. Returns one tile per class that got a slot (every class when there are at least as many
+/// slots as classes); `ids` names the tiles by class.
 pub fn match_patches(
     set: &TileSet,
     job: &PatchSet,
-    generator: Generator,
+    (generator, class_match): (Generator, ClassMatch),
     seed: u64,
     origin: Origin,
     ids: impl Fn(usize) -> String,
@@ -155,32 +169,46 @@ pub fn match_patches(
     let PatchSet { k, patches, weights, slots } = *job;
     let classes: &BoundaryClasses = &set.classes;
     let jobs: Vec<(usize, usize)> = (0..classes.len()).flat_map(|c| (0..patches.len()).map(move |p| (c, p))).collect();
-    let mut generated: Vec<Option<Generated>> = jobs
-        .par_iter()
-        .map(|&(c, p)| {
-            let req = Request { k, sides: classes.rep(c), patch: &patches[p], weights: weights[p] };
-            Some(generate(set, &req, generator, seed))
-        })
-        .collect();
-    let error =
-        |g: &[Option<Generated>], c: usize, p: usize| g[c * patches.len() + p].as_ref().map_or(0.0, |g| g.error);
+    let request = |c: usize, p: usize| Request { k, sides: classes.rep(c), patch: &patches[p], weights: weights[p] };
+    // Per job (class-major): its tile when generated now, and the error the assignment sees.
+    let (mut generated, errors): (Vec<Option<Generated>>, Vec<f64>) = match class_match {
+        ClassMatch::Generated => jobs
+            .par_iter()
+            .map(|&(c, p)| {
+                let g = generate(set, &request(c, p), generator, seed);
+                let e = g.error;
+                (Some(g), e)
+            })
+            .unzip(),
+        ClassMatch::Screened => {
+            let screens: Vec<Screen> =
+                patches.par_iter().zip(weights).map(|(patch, &w)| Screen::new(set, k, patch, w)).collect();
+            let errors = jobs.par_iter().map(|&(c, p)| screens[p].error(classes.rep(c))).collect();
+            (vec![None; jobs.len()], errors)
+        }
+    };
     // Rows: classes; columns: slots (padded with zero-cost dummies when there are fewer slots).
     let n = classes.len().max(slots.len());
     let costs: Vec<Vec<f64>> = (0..n)
         .map(|c| {
             (0..n)
-                .map(|s| if c < classes.len() && s < slots.len() { error(&generated, c, slots[s]) } else { 0.0 })
+                .map(|s| if c < classes.len() && s < slots.len() { errors[c * patches.len() + slots[s]] } else { 0.0 })
                 .collect()
         })
         .collect();
     let assignment = assign(&costs);
-    (0..classes.len())
-        .filter(|&c| assignment[c] < slots.len())
-        .map(|c| {
-            let p = slots[assignment[c]];
-            let g = generated[c * patches.len() + p].take().expect("each (class, patch) is used once");
-            CombinedTile::new(set, ids(c), origin, classes.rep(c), patches[p].clone(), g)
-        })
+    let chosen: Vec<(usize, usize)> =
+        (0..classes.len()).filter(|&c| assignment[c] < slots.len()).map(|c| (c, slots[assignment[c]])).collect();
+    let kept: Vec<Option<Generated>> = chosen.iter().map(|&(c, p)| generated[c * patches.len() + p].take()).collect();
+    let tiles: Vec<Generated> = chosen
+        .par_iter()
+        .zip(kept)
+        .map(|(&(c, p), g)| g.unwrap_or_else(|| generate(set, &request(c, p), generator, seed)))
+        .collect();
+    chosen
+        .iter()
+        .zip(tiles)
+        .map(|(&(c, p), g)| CombinedTile::new(set, ids(c), origin, classes.rep(c), patches[p].clone(), g))
         .collect()
 }
 
@@ -193,7 +221,7 @@ pub fn build_rcs(set: &TileSet, k: usize, generator: Generator, seed: u64) -> Ve
     let mut tiles = match_patches(
         set,
         &PatchSet { k, patches: &uniform, weights: &[UNIFORM; 8], slots: &slots },
-        generator,
+        (generator, ClassMatch::Generated),
         seed,
         Origin::Rcs,
         |c| format!("rcs{k}-{c:02}"),
@@ -202,11 +230,68 @@ pub fn build_rcs(set: &TileSet, k: usize, generator: Generator, seed: u64) -> Ve
         tiles.extend(match_patches(
             set,
             &PatchSet { k, patches: &ramps, weights: &[GRADIENT; 8], slots: &slots },
-            generator,
+            (generator, ClassMatch::Generated),
             seed,
             Origin::Rcs,
             |c| format!("rcs{k}-{:02}", classes + c),
         ));
     }
     tiles
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tileset::TileSetParams;
+
+    /// A screened match gives each of three patches to a distinct class, the assignment of least
+    /// total screen error (brute force over every injective assignment), each tile the one the
+    /// generator makes for its pair; the generated match's tiles are the generator's too, under
+    /// the assignment of least total generated error.
+    #[test]
+    fn a_match_takes_the_least_assignment_and_generates_its_pairs() {
+        let set = TileSet::build(TileSetParams::default()).unwrap();
+        let k = 4;
+        let patches: Vec<Vec<f64>> =
+            (0..3).map(|p| (0..k * k).map(|j| 0.2 + 0.6 * ((j * 7 + 11 * p) % 9) as f64 / 8.0).collect()).collect();
+        let weights = [GRADIENT, UNIFORM, GRADIENT];
+        let job = PatchSet { k, patches: &patches, weights: &weights, slots: &[0, 1, 2] };
+        let classes = set.classes.len();
+        for class_match in [ClassMatch::Screened, ClassMatch::Generated] {
+            let cost = |c: usize, p: usize| match class_match {
+                ClassMatch::Screened => Screen::new(&set, k, &patches[p], weights[p]).error(set.classes.rep(c)),
+                ClassMatch::Generated => {
+                    let req = Request { k, sides: set.classes.rep(c), patch: &patches[p], weights: weights[p] };
+                    generate(&set, &req, Generator::Exact, 0).error
+                }
+            };
+            let costs: Vec<Vec<f64>> = (0..classes).map(|c| (0..3).map(|p| cost(c, p)).collect()).collect();
+            let mut least = f64::INFINITY;
+            for a in 0..classes {
+                for b in (0..classes).filter(|&b| b != a) {
+                    for c in (0..classes).filter(|&c| c != a && c != b) {
+                        least = least.min(costs[a][0] + costs[b][1] + costs[c][2]);
+                    }
+                }
+            }
+            let tiles =
+                match_patches(&set, &job, (Generator::Exact, class_match), 0, Origin::Dynamic, |c| format!("t{c}"));
+            assert_eq!(tiles.len(), 3, "{class_match:?}");
+            let (mut total, mut given) = (0.0, Vec::new());
+            for t in &tiles {
+                let c: usize = t.id[1..].parse().unwrap();
+                let p = patches.iter().position(|q| *q == t.patch).unwrap();
+                let req = Request { k, sides: set.classes.rep(c), patch: &patches[p], weights: weights[p] };
+                let g = generate(&set, &req, Generator::Exact, 0);
+                assert_eq!((&t.cells, &t.variants, t.error), (&g.cells, &g.variants, g.error), "{class_match:?}");
+                assert_eq!(t.sides, set.classes.rep(c));
+                t.check(&set).unwrap();
+                total += costs[c][p];
+                given.push(p);
+            }
+            given.sort_unstable();
+            assert_eq!(given, [0, 1, 2], "{class_match:?}: every patch once");
+            assert!((total - least).abs() < 1e-9, "{class_match:?}: {total} against the least {least}");
+        }
+    }
 }

@@ -15,7 +15,8 @@ use serde::{Deserialize, Serialize};
 
 pub use classes::{BoundaryClasses, class_count, rotate, rotate_cw};
 pub use combined::{
-    CombinedTile, Origin, PatchSet, REPLICATION, build_rcs, match_patches, replicated_slots, representative_patches,
+    ClassMatch, CombinedTile, Origin, PatchSet, REPLICATION, build_rcs, match_patches, replicated_slots,
+    representative_patches,
 };
 pub use edge_cost::DensityCost;
 pub use res::{EXPONENT_MAX, EXPONENT_MIN, closest_shape, closest_shape_within};

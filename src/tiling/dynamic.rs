@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use crate::density::DensityMap;
 use crate::matching::error::{GRADIENT, UNIFORM, gradients, is_uniform, quantise};
 use crate::tileset::generate::Generator;
-use crate::tileset::{CombinedTile, Origin, PatchSet, TileSet, match_patches};
+use crate::tileset::{ClassMatch, CombinedTile, Origin, PatchSet, TileSet, match_patches};
 
 const KMEANS_ITERATIONS: usize = 30;
 
@@ -22,6 +22,8 @@ pub struct DynamicParams {
     /// Clusters (new tile types) at most.
     pub groups: usize,
     pub generator: Generator,
+    /// How the proxies are matched to the boundary classes.
+    pub class_match: ClassMatch,
     pub seed: u64,
     /// Mean gradient magnitude up to which a proxy counts as uniform (weight set choice).
     pub gradient_threshold: f64,
@@ -160,7 +162,7 @@ pub fn generate_dynamic(
     match_patches(
         set,
         &PatchSet { k, patches: &proxies, weights: &weights, slots: &slots },
-        p.generator,
+        (p.generator, p.class_match),
         p.seed,
         Origin::Dynamic,
         |c| format!("dyn{k}-{c:02}"),

@@ -24,7 +24,7 @@ use crate::plan::{DEFAULT_SIGMA, Placement, Plan};
 use crate::tile::rotate_square;
 use crate::tileset::DensityCost;
 use crate::tileset::generate::Generator;
-use crate::tileset::{CombinedTile, TileSet, rotate};
+use crate::tileset::{ClassMatch, CombinedTile, TileSet, rotate};
 
 /// The tiling pipeline (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -65,6 +65,9 @@ pub struct MultiScaleOptions {
     pub adaptive_psi: bool,
     pub score: ScoreParams,
     pub generator: Generator,
+    /// How dynamic tiles' proxies are matched to the boundary classes (the paper's: every pair
+    /// generated). The rate-distortion tiler screens, in its warm start and its own rounds.
+    pub class_match: ClassMatch,
     pub seed: u64,
     /// What the elementary level minimises.
     pub objective: Objective,
@@ -87,6 +90,7 @@ impl Default for MultiScaleOptions {
             adaptive_psi: false,
             score: ScoreParams::default(),
             generator: Generator::Exact,
+            class_match: ClassMatch::Generated,
             seed: 0,
             objective: Objective::Cell,
             sigma: DEFAULT_SIGMA,
@@ -329,6 +333,7 @@ fn tile_levels(
             let params = DynamicParams {
                 groups,
                 generator: opts.generator,
+                class_match: opts.class_match,
                 seed: opts.seed,
                 gradient_threshold: opts.score.gradient_threshold,
             };

@@ -575,6 +575,51 @@ mod tests {
         assert!(several > 0);
     }
 
+    /// A screen is the Eq. 1 error of a colouring with the least sum of cell errors (brute force
+    /// over every colouring, k = 2 and 3), and no less than what the exact generator reaches
+    /// (k = 2 to 4): every class, both weight sets, uneven patches.
+    #[test]
+    fn a_screen_is_a_least_sum_colouring_and_bounds_the_generated_tile() {
+        use crate::tileset::generate::{Generator, Screen, generate as generate_tile};
+        let set = TileSet::build(TileSetParams::default()).unwrap();
+        let n = set.colors();
+        let mut looser = 0;
+        for k in [2, 3, 4] {
+            for c in (0..set.classes.len()).step_by(if k == 3 { 6 } else { 1 }) {
+                for (i, w) in [UNIFORM, GRADIENT].into_iter().enumerate() {
+                    let sides = set.classes.rep(c);
+                    let patch: Vec<f64> =
+                        (0..k * k).map(|j| 0.15 + 0.7 * ((j * 29 + 5 * c + 3 * i) % 13) as f64 / 12.0).collect();
+                    let screen = Screen::new(&set, k, &patch, w).error(sides);
+                    let p = Problem::new(&set, &Request { k, sides, patch: &patch, weights: w });
+                    let scale = crate::matching::error::error_scale(k);
+                    if k < 4 {
+                        let sum = |cells: &[[u8; 4]]| -> u32 {
+                            cells.iter().enumerate().map(|(c, &t)| p.cell_error(c, p.index(t))).sum()
+                        };
+                        let all = all_colourings(k, n, sides);
+                        let least = all.iter().map(|cells| sum(cells)).min().unwrap();
+                        let eq1: Vec<f64> = all
+                            .iter()
+                            .filter(|cells| sum(cells) == least)
+                            .map(|cells| p.error(cells) as f64 / scale)
+                            .collect();
+                        assert!(eq1.contains(&screen), "k {k}, class {c}: {screen} not among {eq1:?}");
+                    }
+                    let generated =
+                        generate_tile(&set, &Request { k, sides, patch: &patch, weights: w }, Generator::Exact, 0);
+                    assert!(
+                        generated.error <= screen,
+                        "k {k}, class {c}: {} over the screen {screen}",
+                        generated.error
+                    );
+                    looser += (generated.error < screen) as usize;
+                }
+            }
+        }
+        assert!(looser > 0, "the refinement lowers some screens");
+    }
+
     /// The dynamic programme's alpha E_avg + beta E_max optimum equals brute force (k = 2, 3).
     #[test]
     fn avg_max_optimum_matches_brute_force() {

@@ -170,6 +170,36 @@ pub fn generate(set: &TileSet, req: &Request, generator: Generator, seed: u64) -
     Generated { cells, variants, error: error as f64 / error_scale(req.k) }
 }
 
+/// A patch's screen (see [`crate::tileset::ClassMatch::Screened`]): the Eq. 1 error of the
+/// least-sum colouring of a tile for it with given sides, one path search of the exact generator
+/// ([`exact::bounded_dp`], every threshold open) and no refinement. For the exact generator this
+/// bounds what [`generate`] reaches from above: it starts from that colouring (k >= 4) or
+/// enumerates every colouring (k <= 3), and only ever lowers the error.
+pub struct Screen {
+    problem: Problem,
+    /// `cell_error(cell, tuple)` of the patch, whatever the sides.
+    err: Vec<Vec<u32>>,
+}
+
+impl Screen {
+    /// The screen of a k x k `patch` under weight set `weights` (the cells' errors, once for all
+    /// sides).
+    pub fn new(set: &TileSet, k: usize, patch: &[f64], weights: Weights) -> Self {
+        let problem = Problem::new(set, &Request { k, sides: [0; 4], patch, weights });
+        let tuples = problem.n.pow(4);
+        let err = (0..k * k).map(|c| (0..tuples).map(|t| problem.cell_error(c, t)).collect()).collect();
+        Screen { problem, err }
+    }
+
+    /// The Eq. 1 error (the scale of [`Generated::error`]) of the least-sum colouring with `sides`.
+    pub fn error(&self, sides: [u8; 4]) -> f64 {
+        let p = &self.problem;
+        let steps = exact::Steps::new(p.k, p.n, sides, &self.err);
+        let (_, cells) = exact::bounded_dp(&steps, u32::MAX).expect("every side tuple has a colouring");
+        p.error(&cells) as f64 / error_scale(p.k)
+    }
+}
+
 /// Whether every internal edge of a colouring matches and its boundary carries the sides.
 pub fn is_consistent(cells: &[[u8; 4]], k: usize, sides: [u8; 4]) -> bool {
     (0..k).all(|i| {

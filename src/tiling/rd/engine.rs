@@ -21,6 +21,19 @@ const MIN_GAIN: f64 = 1e-4;
 /// A pass of strip moves that lowers the objective by less than this fraction of it is undone,
 /// and the descent's later sweeps go without them (see [`Engine::descend`]).
 const STRIP_GAIN: f64 = 1e-7;
+/// A pass of strip moves kept that lowers the objective by less than this fraction of it is the
+/// descent's last: the next one gains nothing on the shipped images (and costs a block sweep).
+const STRIP_PAYS: f64 = 1e-4;
+
+/// Whether a descent starts with the edge optimiser's strip moves (see [`Engine::descend_from`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Strips {
+    On,
+    /// Block steps alone: after new or refitted tiles, whose pieces the strip moves cannot
+    /// change, a descent's strip passes gained nothing on the shipped images but a few parts in
+    /// 10^4 on one of them, at a fifth of a descent's time.
+    Off,
+}
 
 /// Which types a tiling may use: `set.elementary[i]` and `set.combined[i]`.
 #[derive(Clone, Debug, PartialEq)]
@@ -123,7 +136,7 @@ impl<'a> Engine<'a> {
     /// it mostly only trades ties (edges of equal cost), which would send the block steps round
     /// again for nothing.
     pub fn descend(&self, s: &mut State, lambda: f32, stop: &Stop) {
-        self.descend_from(s, lambda, stop, self.all_unsettled());
+        self.descend_from(s, lambda, stop, self.all_unsettled(), Strips::On);
     }
 
     /// Every block unsettled: the start of a descent that knows nothing of the state.
@@ -132,15 +145,23 @@ impl<'a> Engine<'a> {
     }
 
     /// [`Self::descend`] with only the blocks `dirty` says (row-major) in its first sweep: the
-    /// others must be settled, each holding what its step would give (see [`State::unsettled`]).
-    /// Returns the blocks still unsettled at its end (the descent stops once a sweep stops
-    /// paying, and blocks beside the last changes may not have been stepped again).
-    pub fn descend_from(&self, s: &mut State, lambda: f32, stop: &Stop, mut dirty: Vec<bool>) -> Vec<bool> {
+    /// others must be settled, each holding what its step would give (see [`State::unsettled`]);
+    /// with the strip moves or without them. Returns the blocks still unsettled at its end (the
+    /// descent stops once a sweep stops paying, and blocks beside the last changes may not have
+    /// been stepped again).
+    pub fn descend_from(
+        &self,
+        s: &mut State,
+        lambda: f32,
+        stop: &Stop,
+        mut dirty: Vec<bool>,
+        strips: Strips,
+    ) -> Vec<bool> {
         let pad = self.pad;
         let (across, down) = (pad.cols / pad.block, pad.rows / pad.block);
         let t = self.tables();
         let mut before = self.objective(s, lambda);
-        let mut strips = true;
+        let mut strips = strips == Strips::On;
         for _ in (0..MAX_SWEEPS).take_while(|_| !stop.requested()) {
             for phase in 0..4 {
                 let (px, py) = (phase % 2, phase / 2);
@@ -165,6 +186,7 @@ impl<'a> Engine<'a> {
                 let stripped = self.objective(s, lambda);
                 if stripped < blocks_done * (1.0 - STRIP_GAIN) {
                     self.mark_edge_changes(&old, &s.edges, &mut dirty);
+                    strips = stripped < blocks_done * (1.0 - STRIP_PAYS);
                     stripped
                 } else {
                     s.edges = old;

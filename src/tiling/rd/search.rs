@@ -2,7 +2,7 @@
 //! blocks that pay most, and the type budget met (see [`super::select`]).
 
 use super::cells::Padded;
-use super::engine::{Allowed, Engine, dynamic_tiles};
+use super::engine::{Allowed, Engine, Strips, dynamic_tiles};
 use super::least_pieces;
 use super::refit::refit;
 use super::select;
@@ -11,7 +11,7 @@ use crate::Error;
 use crate::density::{DensityMap, Mapping};
 use crate::matching::Scorer;
 use crate::plan::Plan;
-use crate::tileset::TileSet;
+use crate::tileset::{ClassMatch, CombinedTile, TileSet};
 use crate::tiling::dynamic::{DynamicParams, generate_dynamic};
 use crate::tiling::{MultiScaleOptions, Objective, PsiTarget, Strategy, objective_error, search_psi_steps, tile_at};
 
@@ -110,7 +110,12 @@ pub fn tile_rd(
     let pad = Padded::new(map, block.max(2), keep_fine);
     let search = Search { map, opts, pad: &pad };
     // The warm start: the psi pipeline's tiling for the same aim, with its dynamic tiles.
-    let psi_opts = MultiScaleOptions { strategy: Strategy::Optimize, max_types: None, ..opts.clone() };
+    let psi_opts = MultiScaleOptions {
+        strategy: Strategy::Optimize,
+        max_types: None,
+        class_match: ClassMatch::Screened,
+        ..opts.clone()
+    };
     let warm = match aim {
         Aim::Lambda(_) => tile_at(set, map, mapping, &psi_opts, scorer, opts.psi),
         Aim::Pieces(p) => search_psi_steps(set, map, mapping, &psi_opts, scorer, PsiTarget::Pieces(p), WARM_STEPS),
@@ -125,7 +130,7 @@ pub fn tile_rd(
         Aim::Lambda(l) => {
             let l = l as f32;
             let mut s = start.clone();
-            let unsettled = base.descend_from(&mut s, l, &opts.stop, base.all_unsettled());
+            let unsettled = base.descend_from(&mut s, l, &opts.stop, base.all_unsettled(), Strips::On);
             let (engine, s, dynamic, unsettled) = search.with_dynamic(base, s, l, unsettled);
             let (engine, s, mu, unsettled) = search.within_types(engine, s, l, unsettled);
             let keep = |_: &Engine, _: &State, _: &State| true;
@@ -477,7 +482,7 @@ impl Search<'_> {
             s.unsettled(&refitted.tables(), &refitted.changes_from(&engine), lambda, &mut unsettled);
             engine = refitted;
             let mut next = s.clone();
-            let left = engine.descend_from(&mut next, lambda, &self.opts.stop, unsettled.clone());
+            let left = engine.descend_from(&mut next, lambda, &self.opts.stop, unsettled.clone(), Strips::Off);
             // A tiling not kept is the one before the descent, with the blocks marked before it.
             if keep(&engine, &next, &s) {
                 (s, unsettled) = (next, left);
@@ -513,8 +518,8 @@ impl Search<'_> {
     }
 
     /// Dynamic tiles (section 5.2) for the superpixels of each size that pay most, clustered into
-    /// `opts.dynamic` groups per size, in [`DYNAMIC_ROUNDS`] rounds (each aims at what the tiles
-    /// of the rounds before still leave); the state descends again after each, stepping first
+    /// `opts.dynamic` groups per size, in [`DYNAMIC_ROUNDS`] rounds at most (each aims at what the
+    /// tiles of the rounds before still leave); the state descends again after each, stepping first
     /// the blocks `unsettled` marks (see [`Self::refitted`]) and those the new tiles could
     /// change. Returns the tiles added and the blocks unsettled at the end.
     fn with_dynamic<'p>(
@@ -526,9 +531,13 @@ impl Search<'_> {
     ) -> (Engine<'p>, State, usize, Vec<bool>) {
         let mut added = 0;
         for _ in (0..DYNAMIC_ROUNDS).take_while(|_| !self.opts.stop.requested()) {
-            let (e, next, n, left) = self.dynamic_round(engine, s, lambda, unsettled);
+            let (e, next, n, left) = self.dynamic_round(engine, s.clone(), lambda, unsettled);
+            // A round that leaves the tiling as it was ends them: the next would find the same
+            // superpixels paying most, cluster them into the same proxies and generate the same
+            // tiles again.
+            let same = next.edges == s.edges && next.pieces == s.pieces;
             (engine, s, added, unsettled) = (e, next, added + n, left);
-            if n == 0 {
+            if n == 0 || same {
                 break;
             }
         }
@@ -543,23 +552,45 @@ impl Search<'_> {
         lambda: f32,
         mut unsettled: Vec<bool>,
     ) -> (Engine<'p>, State, usize, Vec<bool>) {
-        let opts = self.opts;
-        if opts.dynamic == 0 {
+        let mut new = self.round_tiles(&engine, &s, lambda);
+        if new.is_empty() {
             return (engine, s, 0, unsettled);
         }
-        let pad = self.pad;
+        // Ids after those of the warm start's dynamic tiles.
+        let mut taken: std::collections::HashSet<String> = engine.set.combined.iter().map(|t| t.id.clone()).collect();
+        for t in &mut new {
+            t.id = (0..).map(|i| format!("dyn{}-{i:02}", t.k)).find(|id| !taken.contains(id)).expect("a free id");
+            taken.insert(t.id.clone());
+        }
+        let added = new.len();
+        let (engine, changes) = engine.with_tiles(new, &self.opts.sizes);
+        s.unsettled(&engine.tables(), &changes, lambda, &mut unsettled);
+        let unsettled = engine.descend_from(&mut s, lambda, &self.opts.stop, unsettled, Strips::Off);
+        (engine, s, added, unsettled)
+    }
+
+    /// The tiles a round of [`Self::with_dynamic`] generates for `s`: for each size, the upper
+    /// half of the superpixels by what they pay, clustered, their proxies matched to the classes
+    /// by screening ([`ClassMatch::Screened`]). They depend on the tiling and the elementary
+    /// tiles alone, not on the combined tiles the engine has.
+    fn round_tiles(&self, engine: &Engine, s: &State, lambda: f32) -> Vec<CombinedTile> {
+        let (opts, pad) = (self.opts, self.pad);
+        if opts.dynamic == 0 {
+            return Vec::new();
+        }
         let may =
             |x: usize, y: usize, k: usize| (y..y + k).all(|r| (x..x + k).all(|c| !pad.no_piece[r * pad.cols + c]));
         let params = DynamicParams {
             groups: opts.dynamic,
             generator: opts.generator,
+            class_match: ClassMatch::Screened,
             seed: opts.seed,
             gradient_threshold: opts.score.gradient_threshold,
         };
         let mut new = Vec::new();
         for k in [4, 2].into_iter().filter(|&k| opts.sizes.contains(&k) && pad.block >= k) {
             // The superpixels that pay most: the upper half by error + lambda x (pieces - 1).
-            let pay = engine.pay(&s, k, lambda);
+            let pay = engine.pay(s, k, lambda);
             let mut left: Vec<(usize, usize)> = (0..pad.rows / k)
                 .flat_map(|j| (0..pad.cols / k).map(move |i| (i, j)))
                 .filter(|&(i, j)| may(i * k, j * k, k) && pay[j * (pad.cols / k) + i] > 0.0)
@@ -573,20 +604,7 @@ impl Search<'_> {
                 new.extend(generate_dynamic(&engine.set, self.map, k, &left, &params));
             }
         }
-        if new.is_empty() {
-            return (engine, s, 0, unsettled);
-        }
-        // Ids after those of the warm start's dynamic tiles.
-        let mut taken: std::collections::HashSet<String> = engine.set.combined.iter().map(|t| t.id.clone()).collect();
-        for t in &mut new {
-            t.id = (0..).map(|i| format!("dyn{}-{i:02}", t.k)).find(|id| !taken.contains(id)).expect("a free id");
-            taken.insert(t.id.clone());
-        }
-        let added = new.len();
-        let (engine, changes) = engine.with_tiles(new, &opts.sizes);
-        s.unsettled(&engine.tables(), &changes, lambda, &mut unsettled);
-        let unsettled = engine.descend_from(&mut s, lambda, &self.opts.stop, unsettled);
-        (engine, s, added, unsettled)
+        new
     }
 
     /// Meets `opts.max_types` (see [`super::select`]): up to two rounds that count only the RES
@@ -612,7 +630,7 @@ impl Search<'_> {
             mu = Some(worth);
             let pad = engine.pad;
             engine = Engine::new(engine.set, pad, allowed, &self.opts.sizes);
-            unsettled = engine.descend_from(&mut s, lambda, &self.opts.stop, engine.all_unsettled());
+            unsettled = engine.descend_from(&mut s, lambda, &self.opts.stop, engine.all_unsettled(), Strips::On);
         }
         (engine, s, mu, unsettled)
     }
@@ -621,6 +639,27 @@ impl Search<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::SeedableRng;
+
+    /// A round's tiles depend on the tiling alone: from the same tiling, an engine that has the
+    /// round's tiles already generates them again. So a round that leaves the tiling as it was
+    /// ends the rounds (see [`Search::with_dynamic`]).
+    #[test]
+    fn a_round_from_the_same_tiling_generates_the_same_tiles() {
+        let set = super::super::rcs_set();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let map = super::super::smooth_map(&mut rng, 26, 22, (0.4, 0.3));
+        let opts = MultiScaleOptions::default();
+        let pad = Padded::new(&map, 4, None);
+        let search = Search { map: &map, opts: &opts, pad: &pad };
+        let engine = Engine::new(set.clone(), &pad, Allowed::all(&set), &opts.sizes);
+        let mut s = engine.best_uniform().unwrap();
+        engine.descend(&mut s, 0.02, &opts.stop);
+        let tiles = search.round_tiles(&engine, &s, 0.02);
+        assert!(tiles.iter().any(|t| t.k == 4) && tiles.iter().any(|t| t.k == 2), "{} tiles", tiles.len());
+        let (more, _) = engine.with_tiles(tiles.clone(), &opts.sizes);
+        assert_eq!(search.round_tiles(&more, &s, 0.02), tiles);
+    }
 
     /// On a gap linear in ln lambda, every rule lands on the aim: regula falsi between two
     /// measured ends, and the step along the slope from either end alone; a bracket wider than

@@ -245,7 +245,7 @@ impl<'a> Relaxation<'a> {
 #[cfg(test)]
 mod tests {
     use super::super::cells::Padded;
-    use super::super::engine::{Allowed, Engine};
+    use super::super::engine::{Allowed, Engine, Strips};
     use crate::tiling::Stop;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
@@ -282,7 +282,8 @@ mod tests {
                 for (from, to) in [(&some, &all), (&all, &some), (&all, &swapped)] {
                     let before = Engine::new(set.clone(), &pad, from.clone(), sizes);
                     let mut s = before.best_uniform().unwrap();
-                    let mut dirty = before.descend_from(&mut s, lambda, &Stop::default(), before.all_unsettled());
+                    let mut dirty =
+                        before.descend_from(&mut s, lambda, &Stop::default(), before.all_unsettled(), Strips::On);
                     let after = Engine::new(set.clone(), &pad, to.clone(), sizes);
                     s.unsettled(&after.tables(), &after.changes_from(&before), lambda, &mut dirty);
                     let t = after.tables();
@@ -295,7 +296,7 @@ mod tests {
                     settled += dirty.iter().filter(|&&d| !d).count();
                     moved += dirty.iter().filter(|&&d| d).count();
                     let (mut partial, mut full) = (s.clone(), s.clone());
-                    after.descend_from(&mut partial, lambda, &Stop::default(), dirty);
+                    after.descend_from(&mut partial, lambda, &Stop::default(), dirty, Strips::On);
                     after.descend(&mut full, lambda, &Stop::default());
                     assert_eq!(partial.edges, full.edges, "case {case}, lambda {lambda}");
                     assert_eq!(partial.pieces, full.pieces, "case {case}, lambda {lambda}");
