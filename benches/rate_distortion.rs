@@ -2,6 +2,8 @@
 //! 100^2 cells, a budgeted tiling (`--target-pieces --max-types 90`, tile set with two variants
 //! prebuilt) at 100^2 and 1000^2 cells, beside the paper's psi pipeline at the same piece budget.
 //! Run with `cargo bench --bench rate_distortion` (the 1000^2 group takes several minutes).
+//! The tiler runs under the CLI's allocator (src/main.rs), as `wangfab tile` runs it; the README
+//! gives the figures under the system's malloc too (this file without its `#[global_allocator]`).
 
 use std::path::Path;
 use std::time::Duration;
@@ -13,6 +15,9 @@ use wangfab::tileset::generate::Generator;
 use wangfab::tileset::{TileSet, TileSetParams};
 use wangfab::tiling::rd::{Aim, BlockProblem, MAX_COLORS, solve_block, tile_rd};
 use wangfab::tiling::{MultiScaleOptions, PsiTarget, Strategy, search_psi};
+
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn set(variants: usize) -> TileSet {
     let mut set = TileSet::build(TileSetParams { variants, ..Default::default() }).unwrap();
