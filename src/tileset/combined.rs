@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::generate::{Generated, Generator, Request, Screen, generate, is_consistent};
+use super::generate::{Frontier, Generated, Generator, Request, Screen, generate, is_consistent};
 use super::{BoundaryClasses, TileSet};
 use crate::Invalid;
 use crate::matching::assign;
@@ -149,8 +149,9 @@ pub enum ClassMatch {
     Generated,
     /// Every pair screened by the Eq. 1 error of its least-sum colouring ([`Screen`]: one path
     /// search, no refinement), the assignment on those, and only the assigned pairs' tiles
-    /// generated: a tenth of the work for the 24 x 8 pairs of a round of dynamic tiles, and the
-    /// tiles differ where the screen ranks two classes of a patch otherwise than their tiles would.
+    /// generated: for the 24 x 8 pairs of a round of dynamic 4 x 4 tiles about half the time
+    /// (8 tiles generated, not 192), and the tiles differ where the screen ranks two classes of a
+    /// patch otherwise than their tiles would.
     Screened,
 }
 
@@ -183,7 +184,8 @@ pub fn match_patches(
         ClassMatch::Screened => {
             let screens: Vec<Screen> =
                 patches.par_iter().zip(weights).map(|(patch, &w)| Screen::new(set, k, patch, w)).collect();
-            let errors = jobs.par_iter().map(|&(c, p)| screens[p].error(classes.rep(c))).collect();
+            let frontiers: Vec<Frontier> = (0..classes.len()).map(|c| Frontier::new(set, k, classes.rep(c))).collect();
+            let errors = jobs.par_iter().map(|&(c, p)| screens[p].error(&frontiers[c])).collect();
             (vec![None; jobs.len()], errors)
         }
     };
@@ -259,7 +261,9 @@ mod tests {
         let classes = set.classes.len();
         for class_match in [ClassMatch::Screened, ClassMatch::Generated] {
             let cost = |c: usize, p: usize| match class_match {
-                ClassMatch::Screened => Screen::new(&set, k, &patches[p], weights[p]).error(set.classes.rep(c)),
+                ClassMatch::Screened => {
+                    Screen::new(&set, k, &patches[p], weights[p]).error(&Frontier::new(&set, k, set.classes.rep(c)))
+                }
                 ClassMatch::Generated => {
                     let req = Request { k, sides: set.classes.rep(c), patch: &patches[p], weights: weights[p] };
                     generate(&set, &req, Generator::Exact, 0).error

@@ -81,18 +81,18 @@ fn frontier(k: usize, n: usize, sides: [u8; 4]) -> (Vec<usize>, usize, usize) {
     (pow, start, end)
 }
 
-/// One cell's step of the path search (see [`search`]): its choices (east, south), where each
+/// One cell's moves in the path search (see [`search`]): its choices (east, south) and where each
 /// member of each group comes from in the layer before (`from[place * groups + g]`, see
-/// [`Steps`]), and the cell's cost of each member and choice, `cost[place * choices + t]`.
-struct CellStep {
+/// [`Frontier`]).
+#[derive(Clone)]
+struct CellMoves {
     choices: Vec<(usize, usize)>,
     from: Vec<u32>,
-    cost: Vec<u32>,
 }
 
-/// The steps of the path searches over a k x k tile with `n` colours and sides `sides` (north,
-/// east, south, west), each cell costing `err[cell][tuple index]`: built once, for the several
-/// searches (thresholds) of one tile.
+/// The moves of the path searches over a k x k tile with `n` colours and sides `sides` (north,
+/// east, south, west), whatever the cells cost: built once per side tuple, for the searches of
+/// every patch with those sides (see [`Steps::on`]).
 ///
 /// A cell's step reads two digits of the frontier state (the edge above it and the edge to its
 /// west) and writes two (its south and east edges); the others pass through. So the states are
@@ -102,20 +102,19 @@ struct CellStep {
 /// its successors at `t * groups + g` (choice t, group g), and the next cell gathers its members
 /// from there (`from`; the first cell from the start layer, which is indexed by state). Slot
 /// `states` of every layer is unreachable, for the states a cell does not reach (a last column
-/// fixes the east edge). `end` is the end state's slot in the last layer; `narrow`, whether
-/// every path's cost fits a `u32` key.
-pub(crate) struct Steps {
+/// fixes the east edge). `end` is the end state's slot in the last layer.
+#[derive(Clone)]
+pub(crate) struct Frontier {
     n: usize,
     states: usize,
     groups: usize,
     start: usize,
     end: usize,
-    cells: Vec<CellStep>,
-    narrow: bool,
+    cells: Vec<CellMoves>,
 }
 
-impl Steps {
-    pub(crate) fn new(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> Self {
+impl Frontier {
+    pub(crate) fn new(k: usize, n: usize, sides: [u8; 4]) -> Self {
         assert!(n * n <= 1 << TIE_BITS, "a group's places fit the key's tie bits (at most 16 colours)");
         let (pow, start, end) = frontier(k, n, sides);
         let [_, east, south, west] = sides.map(|c| c as usize);
@@ -125,7 +124,8 @@ impl Steps {
         // Where each state is in the layer before the next cell (the start layer: the state).
         let mut slot: Vec<u32> = (0..unreached).collect();
         let mut cells = Vec::with_capacity(k * k);
-        for (cell, cost_of) in err.iter().enumerate().take(k * k) {
+        let mut bases = Vec::with_capacity(groups);
+        for cell in 0..k * k {
             let (i, j) = (cell / k, cell % k);
             let last_col = j + 1 == k;
             let mut choices = Vec::with_capacity(n * n);
@@ -135,7 +135,7 @@ impl Steps {
                 }
             }
             let (below, above) = (pow[j], pow[j + 1]);
-            let mut bases = Vec::with_capacity(groups);
+            bases.clear();
             for hi in 0..pow[k] / above {
                 bases.extend((0..below).map(|lo| hi * above + lo));
             }
@@ -146,12 +146,6 @@ impl Steps {
                     from.extend(bases.iter().map(|&b| slot[b + member]));
                 }
             }
-            let mut cost = Vec::with_capacity(n * n * choices.len());
-            for w in 0..n {
-                for h in 0..n {
-                    cost.extend(choices.iter().map(|&(e, so)| cost_of[((h * n + e) * n + so) * n + w]));
-                }
-            }
             slot.fill(unreached);
             for (t, &(e, so)) in choices.iter().enumerate() {
                 let offset = so * pow[j] + if last_col { west } else { e } * pow[k];
@@ -159,11 +153,56 @@ impl Steps {
                     slot[base + offset] = (t * groups + g) as u32;
                 }
             }
-            cells.push(CellStep { choices, from, cost });
+            cells.push(CellMoves { choices, from });
         }
-        let most = cells.iter().flat_map(|c| c.cost.iter()).copied().max().unwrap_or(0) as u64;
-        let narrow = most * cells.len() as u64 <= u32::LIMIT / 2;
-        Steps { n, states, groups, start, end: slot[end] as usize, cells, narrow }
+        Frontier { n, states, groups, start, end: slot[end] as usize, cells }
+    }
+}
+
+/// The steps of the path searches over a tile (see [`Frontier`]), each cell costing
+/// `err[cell][tuple index]`: per cell, the cost of each member and choice at
+/// `cost[cell][place * choices + t]`; `narrow`, whether every path's cost fits a `u32` key.
+/// Built once, for the several searches (thresholds) of one tile.
+pub(crate) struct Steps<'f> {
+    frontier: std::borrow::Cow<'f, Frontier>,
+    cost: Vec<Vec<u32>>,
+    narrow: bool,
+}
+
+impl Steps<'static> {
+    pub(crate) fn new(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> Self {
+        let frontier = Frontier::new(k, n, sides);
+        let (cost, narrow) = Steps::costs(&frontier, err);
+        Steps { frontier: std::borrow::Cow::Owned(frontier), cost, narrow }
+    }
+}
+
+impl<'f> Steps<'f> {
+    /// The steps of the tile of `frontier` with cells costing `err`.
+    pub(crate) fn on(frontier: &'f Frontier, err: &[Vec<u32>]) -> Self {
+        let (cost, narrow) = Steps::costs(frontier, err);
+        Steps { frontier: std::borrow::Cow::Borrowed(frontier), cost, narrow }
+    }
+
+    fn costs(f: &Frontier, err: &[Vec<u32>]) -> (Vec<Vec<u32>>, bool) {
+        let n = f.n;
+        let cost: Vec<Vec<u32>> = f
+            .cells
+            .iter()
+            .zip(err)
+            .map(|(moves, cost_of)| {
+                let mut cost = Vec::with_capacity(n * n * moves.choices.len());
+                for w in 0..n {
+                    for h in 0..n {
+                        cost.extend(moves.choices.iter().map(|&(e, so)| cost_of[((h * n + e) * n + so) * n + w]));
+                    }
+                }
+                cost
+            })
+            .collect();
+        let most = cost.iter().flatten().copied().max().unwrap_or(0) as u64;
+        let narrow = most * cost.len() as u64 <= u32::LIMIT / 2;
+        (cost, narrow)
     }
 }
 
@@ -187,14 +226,15 @@ fn search<const BOTTLENECK: bool>(steps: &Steps, m: u32) -> Option<u64> {
 /// in the group ([`TIE_BITS`]): ties resolve to the lowest predecessor, as in a plain scan of the
 /// states, and the minimum needs no branch.
 fn search_keyed<K: Key, const BOTTLENECK: bool>(steps: &Steps, m: u32, mut back: Option<&mut Vec<K>>) -> Option<u64> {
-    let (states, groups) = (steps.states, steps.groups);
+    let f = &*steps.frontier;
+    let (states, groups) = (f.states, f.groups);
     let unreached = K::key(K::LIMIT, 0);
     let mut layer = vec![unreached; states + 1];
-    layer[steps.start] = K::key(0, 0);
+    layer[f.start] = K::key(0, 0);
     let mut next = vec![unreached; states + 1];
     let mut gathered = vec![unreached; states];
-    let mut step: Vec<K> = Vec::with_capacity(steps.n.pow(4));
-    for CellStep { choices, from, cost } in &steps.cells {
+    let mut step: Vec<K> = Vec::with_capacity(f.n.pow(4));
+    for (CellMoves { choices, from }, cost) in f.cells.iter().zip(&steps.cost) {
         let t_len = choices.len();
         // The cell's step costs under the threshold.
         step.clear();
@@ -218,7 +258,7 @@ fn search_keyed<K: Key, const BOTTLENECK: bool>(steps: &Steps, m: u32, mut back:
         next[..t_len * groups].iter_mut().for_each(|b| *b = b.path());
         std::mem::swap(&mut layer, &mut next);
     }
-    Some(layer[steps.end].cost()).filter(|&c| c < K::LIMIT)
+    Some(layer[f.end].cost()).filter(|&c| c < K::LIMIT)
 }
 
 /// Least-sum colouring of the tile of `steps` with every cell cost at most `m`, or `None` when
@@ -230,12 +270,13 @@ pub(crate) fn bounded_dp(steps: &Steps, m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
 /// [`bounded_dp`] with keys `K`: the search, then the path back from the end through each
 /// cell's layer, where the key in a slot names the place it came from.
 fn least_path<K: Key>(steps: &Steps, m: u32) -> Option<(u64, Vec<[u8; 4]>)> {
-    let (n, states, groups) = (steps.n, steps.states, steps.groups);
-    let mut back = Vec::with_capacity(steps.cells.len() * states);
+    let f = &*steps.frontier;
+    let (n, states, groups) = (f.n, f.states, f.groups);
+    let mut back = Vec::with_capacity(f.cells.len() * states);
     let total = search_keyed::<K, false>(steps, m, Some(&mut back))?;
-    let mut cells = vec![[0u8; 4]; steps.cells.len()];
-    let mut slot = steps.end;
-    for (cell, step) in steps.cells.iter().enumerate().rev() {
+    let mut cells = vec![[0u8; 4]; f.cells.len()];
+    let mut slot = f.end;
+    for (cell, step) in f.cells.iter().enumerate().rev() {
         let place = back[cell * states + slot].place();
         let (e, so) = step.choices[slot / groups];
         cells[cell] = [(place % n) as u8, e as u8, so as u8, (place / n) as u8];
@@ -580,7 +621,7 @@ mod tests {
     /// (k = 2 to 4): every class, both weight sets, uneven patches.
     #[test]
     fn a_screen_is_a_least_sum_colouring_and_bounds_the_generated_tile() {
-        use crate::tileset::generate::{Generator, Screen, generate as generate_tile};
+        use crate::tileset::generate::{Frontier, Generator, Screen, generate as generate_tile};
         let set = TileSet::build(TileSetParams::default()).unwrap();
         let n = set.colors();
         let mut looser = 0;
@@ -590,7 +631,7 @@ mod tests {
                     let sides = set.classes.rep(c);
                     let patch: Vec<f64> =
                         (0..k * k).map(|j| 0.15 + 0.7 * ((j * 29 + 5 * c + 3 * i) % 13) as f64 / 12.0).collect();
-                    let screen = Screen::new(&set, k, &patch, w).error(sides);
+                    let screen = Screen::new(&set, k, &patch, w).error(&Frontier::new(&set, k, sides));
                     let p = Problem::new(&set, &Request { k, sides, patch: &patch, weights: w });
                     let scale = crate::matching::error::error_scale(k);
                     if k < 4 {

@@ -191,12 +191,23 @@ impl Screen {
         Screen { problem, err }
     }
 
-    /// The Eq. 1 error (the scale of [`Generated::error`]) of the least-sum colouring with `sides`.
-    pub fn error(&self, sides: [u8; 4]) -> f64 {
+    /// The Eq. 1 error (the scale of [`Generated::error`]) of the least-sum colouring with the
+    /// sides of `frontier` (a tile of this screen's size).
+    pub fn error(&self, frontier: &Frontier) -> f64 {
         let p = &self.problem;
-        let steps = exact::Steps::new(p.k, p.n, sides, &self.err);
+        let steps = exact::Steps::on(&frontier.0, &self.err);
         let (_, cells) = exact::bounded_dp(&steps, u32::MAX).expect("every side tuple has a colouring");
         p.error(&cells) as f64 / error_scale(p.k)
+    }
+}
+
+/// The moves of the exact generator's path search over a k x k tile with given sides, whatever
+/// its cells cost: built once per side tuple for the screens of many patches ([`Screen::error`]).
+pub struct Frontier(exact::Frontier);
+
+impl Frontier {
+    pub fn new(set: &TileSet, k: usize, sides: [u8; 4]) -> Self {
+        Frontier(exact::Frontier::new(k, set.colors(), sides))
     }
 }
 

@@ -22,7 +22,8 @@ const MIN_GAIN: f64 = 1e-4;
 /// and the descent's later sweeps go without them (see [`Engine::descend`]).
 const STRIP_GAIN: f64 = 1e-7;
 /// A pass of strip moves kept that lowers the objective by less than this fraction of it is the
-/// descent's last: the next one gains nothing on the shipped images (and costs a block sweep).
+/// descent's last: each costs about a sweep of block steps, and ending there moved the objective
+/// by under 0.1% on the shipped images at three prices.
 const STRIP_PAYS: f64 = 1e-4;
 
 /// Whether a descent starts with the edge optimiser's strip moves (see [`Engine::descend_from`]).

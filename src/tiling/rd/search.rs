@@ -109,7 +109,8 @@ pub fn tile_rd(
     let block = opts.sizes.iter().copied().max().unwrap_or(1).min(4);
     let pad = Padded::new(map, block.max(2), keep_fine);
     let search = Search { map, opts, pad: &pad };
-    // The warm start: the psi pipeline's tiling for the same aim, with its dynamic tiles.
+    // The warm start: the psi pipeline's tiling for the same aim, with its dynamic tiles (matched
+    // to the classes by screening, as the rounds' below are).
     let psi_opts = MultiScaleOptions {
         strategy: Strategy::Optimize,
         max_types: None,
