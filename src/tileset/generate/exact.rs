@@ -180,6 +180,7 @@ impl Steps<'static> {
 impl<'f> Steps<'f> {
     /// The steps of the tile of `frontier` with cells costing `err`.
     pub(crate) fn on(frontier: &'f Frontier, err: &[Vec<u32>]) -> Self {
+        assert_eq!(frontier.cells.len(), err.len(), "one cell cost table per cell of the frontier's tile");
         let (cost, narrow) = Steps::costs(frontier, err);
         Steps { frontier: std::borrow::Cow::Borrowed(frontier), cost, narrow }
     }
