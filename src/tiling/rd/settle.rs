@@ -41,7 +41,6 @@ fn could_change(s: &State, t: &Tables, changes: &TableChanges, lambda: f32, b: u
     let (bs, n) = (pad.block, t.colors);
     let nt = n.pow(4);
     let (x0, y0) = block_origin(pad, b);
-    let (problem, freed) = s.problem(t, b, true);
     let superpixel = |k: usize, x: usize, y: usize| (y / k) * (pad.cols / k) + x / k;
     let changed = |k: usize, x: usize, y: usize, tuple: usize| {
         changes.of(k).is_some_and(|c| c.changed(superpixel(k, x, y), tuple))
@@ -62,6 +61,7 @@ fn could_change(s: &State, t: &Tables, changes: &TableChanges, lambda: f32, b: u
         }
         held += table.best(p.x / p.k, p.y / p.k)[tuple] as f64 + lambda;
     }
+    let (problem, freed) = s.problem(t, b, true);
     for y in 0..bs {
         for x in (0..bs).filter(|&x| !s.large[(y0 + y) * pad.cols + x0 + x]) {
             let c = y * bs + x;
@@ -143,7 +143,11 @@ fn least(n: usize, unary: &[[f64; MAX_COLORS]; 4], fixed: Option<(usize, usize)>
                 let nes = ne + unary[2][south];
                 let first = ((north * n + east) * n + south) * n;
                 for west in colours(3) {
-                    best = best.min(cost(first + west) + nes + unary[3][west]);
+                    // As `f64::min`, without its NaN handling (no cost is NaN).
+                    let c = cost(first + west) + nes + unary[3][west];
+                    if c < best {
+                        best = c;
+                    }
                 }
             }
         }
