@@ -436,8 +436,7 @@ pub fn generate(p: &Problem) -> Vec<[u8; 4]> {
 /// The least alpha E_avg + beta E_max colourings per threshold that can still win, the overall
 /// optimum first, each once.
 fn avg_max_optima(p: &Problem) -> Vec<Vec<[u8; 4]>> {
-    let tuples = p.n.pow(4);
-    let err: Vec<Vec<u32>> = (0..p.k * p.k).map(|c| (0..tuples).map(|t| p.cell_error(c, t)).collect()).collect();
+    let err = p.cell_errors();
     let steps = Steps::new(p.k, p.n, p.sides, &err);
     let (free_sum, free_cells) = bounded_dp(&steps, u32::MAX).expect("every side tuple has a tiling");
     let max_of = |cells: &[[u8; 4]]| (0..cells.len()).map(|c| err[c][p.index(cells[c])]).max().unwrap_or(0);

@@ -82,6 +82,13 @@ impl Problem {
         (self.target[cell] as i32 - self.nearest(cell, tuple).1 as i32).unsigned_abs()
     }
 
+    /// [`Self::cell_error`] of every cell and tuple index, `[cell][tuple]`: the path searches'
+    /// cell costs, which do not depend on the sides.
+    pub fn cell_errors(&self) -> Vec<Vec<u32>> {
+        let tuples = self.n.pow(4);
+        (0..self.k * self.k).map(|c| (0..tuples).map(|t| self.cell_error(c, t)).collect()).collect()
+    }
+
     pub fn index(&self, t: [u8; 4]) -> usize {
         t.iter().fold(0, |acc, &c| acc * self.n + c as usize)
     }
@@ -186,8 +193,7 @@ impl Screen {
     /// sides).
     pub fn new(set: &TileSet, k: usize, patch: &[f64], weights: Weights) -> Self {
         let problem = Problem::new(set, &Request { k, sides: [0; 4], patch, weights });
-        let tuples = problem.n.pow(4);
-        let err = (0..k * k).map(|c| (0..tuples).map(|t| problem.cell_error(c, t)).collect()).collect();
+        let err = problem.cell_errors();
         Screen { problem, err }
     }
 
