@@ -46,8 +46,15 @@ impl PieceTable {
         let tuples = set.colors().pow(4);
         let (across, down) = (pad.cols / k, pad.rows / k);
         let best = vec![f32::INFINITY; across * down * tuples];
-        let mut table =
-            PieceTable { k, across, tuples, candidates: Vec::new(), by_tuple: vec![Vec::new(); tuples], best };
+        let mut table = PieceTable {
+            k,
+            across,
+            tuples,
+            candidates: Vec::new(),
+            by_tuple: vec![Vec::new(); tuples],
+            best,
+            version: 0,
+        };
         table.add(candidates);
         table.lower(pad, 0);
         Some(table)
@@ -103,20 +110,25 @@ impl PieceTable {
     }
 
     /// Lowers every superpixel's best errors to those of the candidates from `first` on; returns
-    /// the entries that fell.
+    /// the entries that fell. The candidates' errors are computed [`LANES`] at a time (see
+    /// [`Lanes`]), each summed over its cells in the order [`error`] sums them, and taken in
+    /// candidate order: the same entries as one candidate at a time.
     fn lower(&mut self, pad: &Padded, first: usize) -> Changes {
         let mut best = std::mem::take(&mut self.best);
         let mut changes = Changes::none(best.len() / self.tuples, self.tuples);
         let words = changes.words;
+        let lanes = Lanes::new(&self.candidates[first..], self.k * self.k);
         best.par_chunks_mut(self.tuples).zip(changes.changed.par_chunks_mut(words)).enumerate().for_each(
             |(sp, (row, bits))| {
                 let (i, j) = (sp % self.across, sp / self.across);
                 if let Some(patch) = self.patch(pad, i, j) {
-                    for c in &self.candidates[first..] {
-                        let e = error(&patch, &c.density);
-                        if e < row[c.tuple] {
-                            row[c.tuple] = e;
-                            bits[c.tuple / 64] |= 1 << (c.tuple % 64);
+                    for (group, candidates) in self.candidates[first..].chunks(LANES).enumerate() {
+                        let errors = lanes.errors(group, &patch);
+                        for (c, &e) in candidates.iter().zip(&errors) {
+                            if e < row[c.tuple] {
+                                row[c.tuple] = e;
+                                bits[c.tuple / 64] |= 1 << (c.tuple % 64);
+                            }
                         }
                     }
                 }
@@ -222,6 +234,46 @@ impl TableChanges {
     }
 }
 
+/// Candidates whose errors [`Lanes`] computes together: the width of the widest vector unit a
+/// build for x86-64 or AArch64 may assume (two SSE or NEON registers).
+const LANES: usize = 8;
+
+/// Candidates' cell densities transposed, [`LANES`] candidates a group: the density of cell `c`
+/// of the group's candidate `l` at `(group * cells + c) * LANES + l` (0 past the last candidate).
+/// Summing the groups' errors cell by cell runs the lanes side by side in vector registers, while
+/// each lane adds its cells in the order of [`error`], so each error is the same to the bit.
+struct Lanes {
+    cells: usize,
+    density: Vec<f32>,
+}
+
+impl Lanes {
+    fn new(candidates: &[Candidate], cells: usize) -> Self {
+        let groups = candidates.len().div_ceil(LANES);
+        let mut density = vec![0.0; groups * cells * LANES];
+        for (i, c) in candidates.iter().enumerate() {
+            let (group, lane) = (i / LANES, i % LANES);
+            for (cell, &d) in c.density.iter().enumerate() {
+                density[(group * cells + cell) * LANES + lane] = d;
+            }
+        }
+        Lanes { cells, density }
+    }
+
+    /// The errors on `patch` of group `group`'s candidates (as [`error`] computes each).
+    #[inline]
+    fn errors(&self, group: usize, patch: &[f32]) -> [f32; LANES] {
+        let mut sum = [0f32; LANES];
+        let rows = self.density[group * self.cells * LANES..][..self.cells * LANES].chunks_exact(LANES);
+        for (&t, row) in patch.iter().zip(rows) {
+            for (s, &d) in sum.iter_mut().zip(row) {
+                *s += (t - d).abs();
+            }
+        }
+        sum
+    }
+}
+
 /// Sum of |target - density| over a piece's cells, in a fixed order (deterministic).
 #[inline]
 fn error(patch: &[f32], density: &[f32]) -> f32 {
@@ -292,5 +344,48 @@ mod tests {
             }
         }
         assert_eq!(seen, [true, true]);
+    }
+
+    /// Every entry is the least error of the candidates with its sides, each error summed cell by
+    /// cell in raster order: to the bit, so the lanes change no result; with candidate counts
+    /// that do not fill the last group of lanes, and superpixels where no piece may go.
+    #[test]
+    fn entries_are_the_least_error_of_their_candidates() {
+        let set = super::super::rcs_set();
+        let (cols, rows) = (14, 11);
+        let density = (0..cols * rows).map(|i| ((i * 53 % 97) as f32 / 96.0).clamp(0.0, 1.0)).collect();
+        let pad = Padded::new(&DensityMap::new(cols, rows, density), 4, None);
+        let mut partial = false;
+        for k in [2, 4] {
+            for skip in [2, 3, 7] {
+                let allowed: Vec<bool> = (0..set.combined.len()).map(|i| i % skip != 1).collect();
+                let table = PieceTable::new(&set, &pad, k, &allowed).unwrap();
+                partial |= table.candidates.len() % LANES != 0;
+                for sp in 0..table.best.len() / table.tuples {
+                    let (i, j) = (sp % table.across, sp / table.across);
+                    let patch: Option<Vec<f32>> = (0..k * k)
+                        .map(|c| {
+                            let (x, y) = (i * k + c % k, j * k + c / k);
+                            (x < cols && y < rows).then(|| pad.target[y * pad.cols + x])
+                        })
+                        .collect();
+                    for t in 0..table.tuples {
+                        let mut least = f32::INFINITY;
+                        for c in table.candidates.iter().filter(|c| c.tuple == t) {
+                            let mut e = 0f32;
+                            for (x, d) in patch.iter().flatten().zip(&c.density) {
+                                e += (x - d).abs();
+                            }
+                            if patch.is_some() && e < least {
+                                least = e;
+                            }
+                        }
+                        let entry = table.best(i, j)[t];
+                        assert_eq!(entry.to_bits(), least.to_bits(), "k {k}, skip {skip}, superpixel {sp}, tuple {t}");
+                    }
+                }
+            }
+        }
+        assert!(partial, "every table filled its last group of lanes");
     }
 }
