@@ -99,6 +99,13 @@ impl CellTable {
         }
     }
 
+    /// [`Self::costs`] appended to `out`.
+    pub fn extend_costs(&self, t: f32, out: &mut Vec<f32>) {
+        let at = out.len();
+        out.resize(at + self.tuples(), 0.0);
+        self.costs(t, &mut out[at..]);
+    }
+
     /// The allowed variant nearest `t` (lowest on ties).
     pub fn variant(&self, t: f32, tuple: usize) -> u8 {
         let v = self.variants;

@@ -6,6 +6,7 @@
 use rayon::prelude::*;
 
 use super::cells::Padded;
+use super::memo::next_version;
 use crate::tile::rotate_square;
 use crate::tileset::{TileSet, rotate};
 
@@ -33,6 +34,8 @@ pub struct PieceTable {
     /// `best[(j * across + i) * tuples + t]`; infinite where no candidate has those sides or the
     /// superpixel may not take a piece.
     best: Vec<f32>,
+    /// This table's version: a new one whenever `best` changes (see [`super::memo`]).
+    pub version: u64,
 }
 
 impl PieceTable {
@@ -135,6 +138,7 @@ impl PieceTable {
             },
         );
         self.best = best;
+        self.version = next_version();
         changes
     }
 

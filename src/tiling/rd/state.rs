@@ -5,6 +5,7 @@ use rayon::prelude::*;
 
 use super::block::{BlockProblem, BlockSolution, MAX_COLORS};
 use super::cells::{CellTable, Padded};
+use super::memo::Versions;
 use super::pieces::PieceTable;
 use crate::tiling::EdgeGrid;
 
@@ -25,6 +26,13 @@ pub struct Tables<'a> {
     pub two: Option<&'a PieceTable>,
     pub four: Option<&'a PieceTable>,
     pub colors: usize,
+}
+
+impl Tables<'_> {
+    /// The versions of the piece tables (see [`super::memo::Versions`]).
+    pub fn versions(&self) -> Versions {
+        [self.two.map_or(0, |t| t.version), self.four.map_or(0, |t| t.version)]
+    }
 }
 
 /// The tiling (see the module docs).
@@ -99,10 +107,10 @@ impl State {
             .map(|&b| {
                 let (h, v) = self.local_edges(t.pad, b);
                 let (problem, mut freed) = self.problem(t, b, true);
-                let mut after = memo.solve(b, &problem.as_problem(t, lambda), &h, &v);
+                let mut after = memo.solve(b, &problem.as_problem(t, lambda), &h, &v, Some(t.versions()));
                 if !freed.iter().all(|f| f.holds(&after, bs)) {
                     let (held, _) = self.problem(t, b, false);
-                    after = memo.solve(b, &held.as_problem(t, lambda), &h, &v);
+                    after = memo.solve(b, &held.as_problem(t, lambda), &h, &v, Some(t.versions()));
                     freed.clear();
                 }
                 let pieces = self.place(t, b, &after);
@@ -202,14 +210,17 @@ impl State {
         let (bs, n) = (pad.block, t.colors);
         let nt = n.pow(4);
         let (x0, y0) = block_origin(pad, b);
-        let mut cell = vec![0f32; bs * bs * nt];
+        // Filled cell by cell (not zeroed first: a problem is gathered for every step).
+        let mut cell = Vec::with_capacity(bs * bs * nt);
         let mut counted = vec![false; bs * bs];
         for y in 0..bs {
             for x in 0..bs {
                 let (gx, gy) = (x0 + x, y0 + y);
                 if pad.is_real(gx, gy) {
-                    t.cells.costs(pad.target[gy * pad.cols + gx], &mut cell[(y * bs + x) * nt..][..nt]);
+                    t.cells.extend_costs(pad.target[gy * pad.cols + gx], &mut cell);
                     counted[y * bs + x] = true;
+                } else {
+                    cell.resize(cell.len() + nt, 0.0);
                 }
             }
         }
@@ -399,7 +410,7 @@ impl State {
         // from the descent, whichever tile is left out.
         let memo = &t.pad.memo;
         memo.prepare(t.cells);
-        let Some(tile) = without else { return memo.solve(b, &problem, &h, &v).cost };
+        let Some(tile) = without else { return memo.solve(b, &problem, &h, &v, Some(t.versions())).cost };
         let bs = t.pad.block;
         let quads: Vec<Vec<f32>> = match t.two {
             Some(two) => (0..(bs / 2) * (bs / 2))
@@ -415,7 +426,7 @@ impl State {
             *slot = Some(q);
         }
         problem.whole = whole.as_deref();
-        memo.solve(b, &problem, &h, &v).cost
+        memo.solve(b, &problem, &h, &v, None).cost
     }
 }
 
