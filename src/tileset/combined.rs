@@ -184,7 +184,8 @@ pub fn match_patches(
         ClassMatch::Screened => {
             let screens: Vec<Screen> =
                 patches.par_iter().zip(weights).map(|(patch, &w)| Screen::new(set, k, patch, w)).collect();
-            let frontiers: Vec<Frontier> = (0..classes.len()).map(|c| Frontier::new(set, k, classes.rep(c))).collect();
+            let frontiers: Vec<Frontier> =
+                (0..classes.len()).into_par_iter().map(|c| Frontier::new(set, k, classes.rep(c))).collect();
             let errors = jobs.par_iter().map(|&(c, p)| screens[p].error(&frontiers[c])).collect();
             (vec![None; jobs.len()], errors)
         }

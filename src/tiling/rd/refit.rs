@@ -10,11 +10,13 @@
 //! what they were assigned lowers the error at no cost in pieces or types, and the next descent
 //! reassigns the pieces to the refitted tiles (the two steps of Lloyd's algorithm).
 
+use rayon::prelude::*;
+
 use super::engine::Engine;
 use super::state::State;
 use crate::tile::rotate_square;
 use crate::tileset::generate::{Generated, least_cost_colouring};
-use crate::tileset::{CombinedTile, Origin};
+use crate::tileset::{CombinedTile, Origin, TileSet};
 
 /// Fixed-point scale of the summed costs handed to the colouring (at most this many levels per
 /// unit of error, fewer for tiles laid very often so that a cell's cost fits in 32 bits).
@@ -26,8 +28,6 @@ const SCALE: f64 = 1e6;
 pub fn refit(engine: &Engine, s: &State) -> Vec<(usize, CombinedTile)> {
     let set = &engine.set;
     let pad = engine.pad;
-    let n = set.colors();
-    let tuples = n.pow(4);
     // The targets under each canonical cell of each tile, over every piece laid with it.
     let mut members: Vec<Vec<Vec<f32>>> = set.combined.iter().map(|t| vec![Vec::new(); t.k * t.k]).collect();
     for p in s.pieces.iter().flatten() {
@@ -38,46 +38,13 @@ pub fn refit(engine: &Engine, s: &State) -> Vec<(usize, CombinedTile)> {
             members[p.tile][c].push(pad.target[(p.y + i) * pad.cols + p.x + j]);
         }
     }
+    // Each tile fitted on its own, in parallel; the new ids are then taken in tile order.
+    let fits: Vec<Option<(Generated, Vec<f64>)>> =
+        set.combined.par_iter().zip(&members).map(|(tile, cells)| fit(set, tile, cells)).collect();
     let mut taken: std::collections::HashSet<String> = set.combined.iter().map(|t| t.id.clone()).collect();
     let mut out = Vec::new();
-    for (index, (tile, cells)) in set.combined.iter().zip(&members).enumerate() {
-        let laid = cells[0].len();
-        if laid == 0 {
-            continue;
-        }
-        let summed: Vec<Summed> = cells.iter().map(|targets| Summed::new(targets)).collect();
-        // cost[cell][tuple] = (summed error, best variant).
-        let cost: Vec<Vec<(f64, u8)>> = summed
-            .iter()
-            .map(|summed| {
-                (0..tuples)
-                    .map(|t| {
-                        let densities = set.tuple_densities(t);
-                        (0..densities.len())
-                            .map(|v| (summed.at(densities[v]), v as u8))
-                            .fold((f64::INFINITY, 0), |b, c| if c.0 < b.0 { c } else { b })
-                    })
-                    .collect()
-            })
-            .collect();
-        let index_of = |t: [u8; 4]| set.classes.index(t);
-        let old: f64 = tile
-            .cells
-            .iter()
-            .zip(&tile.variants)
-            .enumerate()
-            .map(|(c, (&t, &v))| summed[c].at(set.tuple_densities(index_of(t))[v as usize]))
-            .sum();
-        let scale = SCALE.min(u32::MAX as f64 / 2.0 / laid as f64);
-        let quantised: Vec<Vec<u32>> =
-            cost.iter().map(|row| row.iter().map(|&(e, _)| (e * scale).round() as u32).collect()).collect();
-        let colouring = least_cost_colouring(tile.k, n, tile.sides, &quantised);
-        let variants: Vec<u8> = colouring.iter().enumerate().map(|(c, &t)| cost[c][index_of(t)].1).collect();
-        let new: f64 = colouring.iter().enumerate().map(|(c, &t)| cost[c][index_of(t)].0).sum();
-        let unchanged = colouring == tile.cells && variants == tile.variants;
-        if unchanged || new >= old - 1e-9 * old.max(1.0) {
-            continue;
-        }
+    for (index, (tile, fitted)) in set.combined.iter().zip(fits).enumerate() {
+        let Some((generated, patch)) = fitted else { continue };
         let id = match tile.origin {
             Origin::Dynamic => tile.id.clone(),
             Origin::Rcs => {
@@ -86,13 +53,58 @@ pub fn refit(engine: &Engine, s: &State) -> Vec<(usize, CombinedTile)> {
                 id
             }
         };
-        let patch: Vec<f64> =
-            cells.iter().map(|t| (t.iter().map(|&d| d as f64).sum::<f64>() / laid as f64).clamp(0.0, 1.0)).collect();
-        let error = new / (laid * tile.k * tile.k) as f64;
-        let generated = Generated { cells: colouring, variants, error };
         out.push((index, CombinedTile::new(set, id, Origin::Dynamic, tile.sides, patch, generated)));
     }
     out
+}
+
+/// The refit of `tile` to the targets `cells` under each of its canonical cells (see [`refit`]):
+/// the new interior and the mean patch, `None` when the tile is not laid or its summed error
+/// does not fall.
+fn fit(set: &TileSet, tile: &CombinedTile, cells: &[Vec<f32>]) -> Option<(Generated, Vec<f64>)> {
+    let n = set.colors();
+    let tuples = n.pow(4);
+    let laid = cells[0].len();
+    if laid == 0 {
+        return None;
+    }
+    let summed: Vec<Summed> = cells.iter().map(|targets| Summed::new(targets)).collect();
+    // cost[cell][tuple] = (summed error, best variant).
+    let cost: Vec<Vec<(f64, u8)>> = summed
+        .iter()
+        .map(|summed| {
+            (0..tuples)
+                .map(|t| {
+                    let densities = set.tuple_densities(t);
+                    (0..densities.len())
+                        .map(|v| (summed.at(densities[v]), v as u8))
+                        .fold((f64::INFINITY, 0), |b, c| if c.0 < b.0 { c } else { b })
+                })
+                .collect()
+        })
+        .collect();
+    let index_of = |t: [u8; 4]| set.classes.index(t);
+    let old: f64 = tile
+        .cells
+        .iter()
+        .zip(&tile.variants)
+        .enumerate()
+        .map(|(c, (&t, &v))| summed[c].at(set.tuple_densities(index_of(t))[v as usize]))
+        .sum();
+    let scale = SCALE.min(u32::MAX as f64 / 2.0 / laid as f64);
+    let quantised: Vec<Vec<u32>> =
+        cost.iter().map(|row| row.iter().map(|&(e, _)| (e * scale).round() as u32).collect()).collect();
+    let colouring = least_cost_colouring(tile.k, n, tile.sides, &quantised);
+    let variants: Vec<u8> = colouring.iter().enumerate().map(|(c, &t)| cost[c][index_of(t)].1).collect();
+    let new: f64 = colouring.iter().enumerate().map(|(c, &t)| cost[c][index_of(t)].0).sum();
+    let unchanged = colouring == tile.cells && variants == tile.variants;
+    if unchanged || new >= old - 1e-9 * old.max(1.0) {
+        return None;
+    }
+    let patch: Vec<f64> =
+        cells.iter().map(|t| (t.iter().map(|&d| d as f64).sum::<f64>() / laid as f64).clamp(0.0, 1.0)).collect();
+    let error = new / (laid * tile.k * tile.k) as f64;
+    Some((Generated { cells: colouring, variants, error }, patch))
 }
 
 /// Sum of |target - d| over a cell's targets for any d, from the sorted targets' prefix sums.
