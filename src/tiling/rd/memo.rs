@@ -88,7 +88,8 @@ impl Memo {
     pub fn prepare(&self, cells: &CellTable) {
         let slots = self.slots.get_or_init(|| {
             let (quadrants, combos) = if self.b == 4 { (4, cells.tuples()) } else { (1, 1) };
-            let step = 4 * (4 * self.b * MAX_COLORS) + 3 * 2 * self.b * (self.b + 1);
+            // A last step's key and solution: the unary costs' bits (at most), the edges of both.
+            let step = 4 * (4 * self.b * MAX_COLORS) + 2 * 2 * self.b * (self.b + 1);
             let slot = std::mem::size_of::<Slot>() + 4 * quadrants * (2 * 2 * MAX_COLORS + combos) + step;
             (0..self.blocks.min(MEMO_BYTES / slot).max(1)).map(|_| Mutex::default()).collect()
         });
@@ -112,7 +113,7 @@ impl Memo {
         let step = tables.map(|tables| StepKey {
             tables,
             lambda: p.lambda.to_bits(),
-            unary: p.unary.iter().map(|u| u.to_bits()).collect(),
+            unary: p.unary.chunks_exact(MAX_COLORS).flat_map(|u| &u[..p.n]).map(|u| u.to_bits()).collect(),
             h: h.to_vec(),
             v: v.to_vec(),
         });
