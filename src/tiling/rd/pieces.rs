@@ -364,7 +364,7 @@ mod tests {
             for skip in [2, 3, 7] {
                 let allowed: Vec<bool> = (0..set.combined.len()).map(|i| i % skip != 1).collect();
                 let table = PieceTable::new(&set, &pad, k, &allowed).unwrap();
-                partial |= table.candidates.len() % LANES != 0;
+                partial |= !table.candidates.len().is_multiple_of(LANES);
                 for sp in 0..table.best.len() / table.tuples {
                     let (i, j) = (sp % table.across, sp / table.across);
                     let patch: Option<Vec<f32>> = (0..k * k)
