@@ -1,15 +1,16 @@
-//! What the block steps computed, kept for steps that repeat it. A step whose whole problem (the
-//! unary costs of its border, the price, the versions of the pieces' tables) and edges are those
-//! of the block's last step gives that step's solution again: a block is stepped again whenever a
-//! neighbour changed, mostly where the change does not reach its border. Else a quadrant's cell
-//! table in a
-//! block step (see [`CellTables`]) depends only on its cells' costs and the unary costs of its
-//! border edges, not on the price of a piece, the pieces' tables or the rest of the block. After
-//! new dynamic tiles, a refit or a new price, a descent's first sweep solves every block again,
-//! mostly with the same borders as the last time, and a block solved again because a neighbour
-//! changed has quadrants that do not touch the change; those quadrants take their tables from
-//! here. The memo changes no result: a table is used only for the quadrant and border costs it
-//! was computed for, and only with the cell table it was computed with.
+//! What the block steps computed, kept for steps that repeat it.
+//!
+//! A step whose whole problem (the unary costs of its border, the price, the versions of the
+//! pieces' tables) and edges are those of the block's last step gives that step's solution again:
+//! a block is stepped again whenever a neighbour changed, mostly where the change does not reach
+//! its border. Else a quadrant's cell table in a block step (see [`CellTables`]) depends only on
+//! its cells' costs and the unary costs of its border edges, not on the price of a piece, the
+//! pieces' tables or the rest of the block. After new dynamic tiles, a refit or a new price, a
+//! descent's first sweep solves every block again, mostly with the same borders as the last time,
+//! and a block solved again because a neighbour changed has quadrants that do not touch the
+//! change; those quadrants take their tables from here. The memo changes no result: a solution is
+//! used only for the problem and edges it was computed for, a table only for the quadrant and
+//! border costs it was computed for, and both only with the cell table they were computed with.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, OnceLock};
