@@ -66,6 +66,14 @@ pub fn least_pieces(cols: usize, rows: usize, sizes: &[usize], keep_fine: Option
     pieces
 }
 
+/// The first id `dyn{k}-NN` not in `taken`, which then holds it: the name of a new dynamic tile
+/// of side `k` (a round's, or an RCS tile refitted), after those the set has.
+fn free_dynamic_id(k: usize, taken: &mut std::collections::HashSet<String>) -> String {
+    let id = (0..).map(|i| format!("dyn{k}-{i:02}")).find(|id| !taken.contains(id)).expect("a free id");
+    taken.insert(id.clone());
+    id
+}
+
 /// The default tile set with its 2 x 2 and 4 x 4 RCS, for the tests.
 #[cfg(test)]
 fn rcs_set() -> crate::tileset::TileSet {

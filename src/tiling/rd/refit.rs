@@ -47,11 +47,7 @@ pub fn refit(engine: &Engine, s: &State) -> Vec<(usize, CombinedTile)> {
         let Some((generated, patch)) = fitted else { continue };
         let id = match tile.origin {
             Origin::Dynamic => tile.id.clone(),
-            Origin::Rcs => {
-                let id = (0..).map(|i| format!("dyn{}-{i:02}", tile.k)).find(|id| !taken.contains(id)).expect("an id");
-                taken.insert(id.clone());
-                id
-            }
+            Origin::Rcs => super::free_dynamic_id(tile.k, &mut taken),
         };
         out.push((index, CombinedTile::new(set, id, Origin::Dynamic, tile.sides, patch, generated)));
     }

@@ -560,8 +560,7 @@ impl Search<'_> {
         // Ids after those of the warm start's dynamic tiles.
         let mut taken: std::collections::HashSet<String> = engine.set.combined.iter().map(|t| t.id.clone()).collect();
         for t in &mut new {
-            t.id = (0..).map(|i| format!("dyn{}-{i:02}", t.k)).find(|id| !taken.contains(id)).expect("a free id");
-            taken.insert(t.id.clone());
+            t.id = super::free_dynamic_id(t.k, &mut taken);
         }
         let added = new.len();
         let (engine, changes) = engine.with_tiles(new, &self.opts.sizes);
