@@ -9,5 +9,5 @@ mod optimize;
 mod scanline;
 
 pub use grid::EdgeGrid;
-pub use optimize::{CellCost, Constraints, FREE, OptimizeOptions, optimize_edges};
+pub use optimize::{CellCost, Constraints, FREE, OptimizeOptions, StripMemo, optimize_edges, optimize_edges_with};
 pub use scanline::scanline_edges;

@@ -12,6 +12,9 @@
 //! neighbour its leaf touches, costs nothing wherever its fixed edges allow, and a run of such
 //! cells is one chain step with neither a table nor a cost lookup (most cells, once the larger
 //! tiles are placed: the runs cross them).
+//!
+//! A move that nothing it reads or writes has changed since it last ran would write what its
+//! line holds, so it is skipped ([`StripMemo`]).
 
 use rayon::prelude::*;
 
@@ -179,6 +182,7 @@ pub const FREE: u8 = u8::MAX;
 
 /// Restrictions of a partial tiling: cells already covered by larger tiles are inactive (they
 /// cost nothing) and the unit edges on those tiles' boundaries are fixed.
+#[derive(Clone)]
 pub struct Constraints {
     /// Per cell, row-major.
     pub active: Vec<bool>,
@@ -404,28 +408,129 @@ fn strip<C: CellCost>(k: &Costs<C>, g: &EdgeGrid, line: Line, back: &mut Vec<u8>
     (chain, leaves)
 }
 
-/// Writes a strip move's edges into `g`.
-fn apply(g: &mut EdgeGrid, line: Line, (chain, leaves): StripEdges) {
+/// Writes a strip move's edges into `g`, marking in `memo` the moves each change concerns.
+fn apply(g: &mut EdgeGrid, line: Line, (chain, leaves): StripEdges, memo: &mut StripMemo) {
     let cols = g.cols;
+    let put = |slot: &mut u8, x: u8| std::mem::replace(slot, x) != x;
     match line {
         Line::Row(r) => {
-            g.v[r * (cols + 1)..][..cols + 1].copy_from_slice(&chain);
-            g.h[(r + 1) * cols..][..cols].copy_from_slice(&leaves);
+            for (c, x) in chain.into_iter().enumerate() {
+                if put(&mut g.v[r * (cols + 1) + c], x) {
+                    memo.touch_v(c, r);
+                }
+            }
+            for (c, x) in leaves.into_iter().enumerate() {
+                if put(&mut g.h[(r + 1) * cols + c], x) {
+                    memo.touch_h(c, r + 1);
+                }
+            }
         }
         Line::Column(c) => {
             for (r, x) in chain.into_iter().enumerate() {
-                g.h[r * cols + c] = x;
+                if put(&mut g.h[r * cols + c], x) {
+                    memo.touch_h(c, r);
+                }
             }
             for (r, x) in leaves.into_iter().enumerate() {
-                g.v[r * (cols + 1) + c + 1] = x;
+                if put(&mut g.v[r * (cols + 1) + c + 1], x) {
+                    memo.touch_v(c + 1, r);
+                }
             }
         }
     }
 }
 
+/// Which strip moves would change nothing: a move's result depends only on the edges, fixed
+/// edges and active flags of its two lines of cells (see [`StripMemo::touch_h`]), so once it has
+/// run and been written it stays *clean* until one of those changes, and a clean move is
+/// skipped: in a fixed-lambda tiling of coins (100 x 100, lambda 0.02), 553 of 1585 moves, most
+/// of them in a call's later sweeps. Exact for one cost function and grid size: between calls the
+/// memo compares the grid and constraints with those it last saw, whatever changed them.
+#[derive(Default)]
+pub struct StripMemo {
+    rows: Vec<bool>,
+    columns: Vec<bool>,
+    /// The edges and constraints at the end of the last call (`None`: no call yet).
+    seen: Option<(EdgeGrid, Option<Constraints>)>,
+}
+
+impl StripMemo {
+    fn clean(&self, line: Line) -> bool {
+        match line {
+            Line::Row(r) => self.rows[r],
+            Line::Column(c) => self.columns[c],
+        }
+    }
+
+    fn set_clean(&mut self, line: Line) {
+        match line {
+            Line::Row(r) => self.rows[r] = true,
+            Line::Column(c) => self.columns[c] = true,
+        }
+    }
+
+    fn dirty(lines: &mut [bool], from: usize, to: usize) {
+        let end = (to + 1).min(lines.len());
+        lines[from.min(end)..end].fill(false);
+    }
+
+    /// Horizontal edge (x, y) changed: the moves of rows y - 2 to y read or write it (row r's
+    /// cells and the row of cells below them: horizontal edges r to r + 2), and those of columns
+    /// x - 1 and x.
+    fn touch_h(&mut self, x: usize, y: usize) {
+        Self::dirty(&mut self.rows, y.saturating_sub(2), y);
+        Self::dirty(&mut self.columns, x.saturating_sub(1), x);
+    }
+
+    /// Vertical edge (x, y) changed: rows y - 1 and y, columns x - 2 to x.
+    fn touch_v(&mut self, x: usize, y: usize) {
+        Self::dirty(&mut self.rows, y.saturating_sub(1), y);
+        Self::dirty(&mut self.columns, x.saturating_sub(2), x);
+    }
+
+    /// Cell (x, y) changed activity: rows y - 1 and y, columns x - 1 and x.
+    fn touch_cell(&mut self, x: usize, y: usize) {
+        Self::dirty(&mut self.rows, y.saturating_sub(1), y);
+        Self::dirty(&mut self.columns, x.saturating_sub(1), x);
+    }
+
+    /// Marks the moves that what changed since the last call concerns (every move on the first
+    /// call or on another grid size).
+    fn since(&mut self, g: &EdgeGrid, constraints: Option<&Constraints>) {
+        let fits = |e: &EdgeGrid| e.cols == g.cols && e.rows == g.rows;
+        let last = self.seen.take().filter(|(e, k)| fits(e) && k.is_some() == constraints.is_some());
+        let Some((edges, k)) = last else {
+            (self.rows, self.columns) = (vec![false; g.rows], vec![false; g.cols]);
+            return;
+        };
+        let mut grids = vec![(&edges, g)];
+        if let (Some(was), Some(now)) = (&k, constraints) {
+            grids.push((&was.fixed, &now.fixed));
+            let changed = was.active.iter().zip(&now.active).enumerate().filter(|(_, (a, b))| a != b);
+            for (i, _) in changed {
+                self.touch_cell(i % g.cols, i / g.cols);
+            }
+        }
+        for (was, now) in grids {
+            for (i, _) in was.h.iter().zip(&now.h).enumerate().filter(|(_, (a, b))| a != b) {
+                self.touch_h(i % g.cols, i / g.cols);
+            }
+            for (i, _) in was.v.iter().zip(&now.v).enumerate().filter(|(_, (a, b))| a != b) {
+                self.touch_v(i % (g.cols + 1), i / (g.cols + 1));
+            }
+        }
+    }
+
+    /// Keeps the edges and constraints a call ends with, for [`Self::since`].
+    fn keep(&mut self, g: &EdgeGrid, constraints: Option<&Constraints>) {
+        self.seen = Some((g.clone(), constraints.cloned()));
+    }
+}
+
 /// One sweep: row strips on even rows, then odd rows (strips two apart share no cost term, so
-/// each phase runs in parallel), then column strips likewise. Never increases the total error.
-fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid) {
+/// each phase runs in parallel), then column strips likewise; a move that `memo` shows would
+/// change nothing is skipped. Never increases the total error.
+fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid, memo: &mut StripMemo) {
     // The lines of one parity that a move can change: the line or the one after it (its leaves'
     // neighbours) has an active cell.
     let lines = |active: &[bool], line: fn(usize) -> Line, parity: usize| {
@@ -442,10 +547,16 @@ fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid) {
         lines(cols, Line::Column, 0),
         lines(cols, Line::Column, 1),
     ] {
-        let moves: Vec<(Line, StripEdges)> =
-            phase.into_par_iter().map_init(Vec::new, |back, line| (line, strip(k, g, line, back))).collect();
+        let moves: Vec<(Line, StripEdges)> = phase
+            .into_par_iter()
+            .filter(|&line| !memo.clean(line))
+            .map_init(Vec::new, |back, line| (line, strip(k, g, line, back)))
+            .collect();
+        // The lines of a phase share no edge: each move's changes concern moves of the other
+        // phases only.
         for (line, edges) in moves {
-            apply(g, line, edges);
+            apply(g, line, edges, memo);
+            memo.set_clean(line);
         }
     }
 }
@@ -459,6 +570,19 @@ pub fn optimize_edges<C: CellCost>(
     start: EdgeGrid,
     opts: &OptimizeOptions,
 ) -> EdgeGrid {
+    optimize_edges_with(cost, colors, constraints, start, opts, &mut StripMemo::default())
+}
+
+/// [`optimize_edges`] with the strip moves' memo of earlier calls on the same cost function and
+/// grid size (the same result, the moves that would change nothing skipped).
+pub fn optimize_edges_with<C: CellCost>(
+    cost: &C,
+    colors: usize,
+    constraints: Option<&Constraints>,
+    start: EdgeGrid,
+    opts: &OptimizeOptions,
+    memo: &mut StripMemo,
+) -> EdgeGrid {
     let (cols, rows) = (start.cols, start.rows);
     let (mut active_rows, mut active_cols) = (vec![constraints.is_none(); rows], vec![constraints.is_none(); cols]);
     if let Some(c) = constraints {
@@ -469,9 +593,10 @@ pub fn optimize_edges<C: CellCost>(
     }
     let k = Costs { cost, n: colors, constraints, active_rows, active_cols };
     let mut g = start;
+    memo.since(&g, constraints);
     let mut err = k.total(&g);
     for _ in 0..opts.max_sweeps {
-        sweep(&k, &mut g);
+        sweep(&k, &mut g, memo);
         let next = k.total(&g);
         let gain = err - next;
         err = next;
@@ -479,6 +604,7 @@ pub fn optimize_edges<C: CellCost>(
             break;
         }
     }
+    memo.keep(&g, constraints);
     g
 }
 
@@ -555,7 +681,7 @@ mod tests {
             let mut back = Vec::new();
             for r in 0..rows {
                 let mut g = start.clone();
-                apply(&mut g, Line::Row(r), strip(&costs, &start, Line::Row(r), &mut back));
+                apply(&mut g, Line::Row(r), strip(&costs, &start, Line::Row(r), &mut back), &mut StripMemo::default());
                 let touched: Vec<(usize, usize)> = (r..(r + 2).min(rows)).flat_map(|r| (0..cols).map(move |c| (c, r))).collect();
                 let slots: Vec<(bool, usize)> =
                     (0..=cols).map(|c| (false, r * (cols + 1) + c)).chain((0..cols).map(|c| (true, (r + 1) * cols + c))).collect();
@@ -564,12 +690,61 @@ mod tests {
             }
             for c in 0..cols {
                 let mut g = start.clone();
-                apply(&mut g, Line::Column(c), strip(&costs, &start, Line::Column(c), &mut back));
+                apply(&mut g, Line::Column(c), strip(&costs, &start, Line::Column(c), &mut back), &mut StripMemo::default());
                 let touched: Vec<(usize, usize)> = (c..(c + 2).min(cols)).flat_map(|c| (0..rows).map(move |r| (c, r))).collect();
                 let slots: Vec<(bool, usize)> =
                     (0..=rows).map(|r| (true, r * cols + c)).chain((0..rows).map(|r| (false, r * (cols + 1) + c + 1))).collect();
                 let found: f32 = touched.iter().map(|&(c, r)| error(&table, &k, &g, c, r)).sum();
                 proptest::prop_assert_eq!(found, brute_force(&table, &k, &start, &slots, &touched), "column {}", c);
+            }
+        }
+
+        /// A memo kept across calls changes no result: five calls on one grid, the edges, fixed
+        /// edges and active cells changed at random between them (as block steps change them),
+        /// each call with the memo of the calls before gives what a fresh memo gives, after one
+        /// sweep (where a move skipped wrongly shows) or two. Small integer costs, so that ties
+        /// and no-op moves are common.
+        #[test]
+        fn the_strip_memo_changes_no_result(
+            cols in 1usize..6,
+            rows in 1usize..6,
+            seed in proptest::collection::vec(0u8..255, 25 * 81 + 25),
+            changes in proptest::collection::vec((0usize..1000, 0u8..3, 0u8..4), 5 * 4),
+            sweeps in 1usize..3,
+        ) {
+            let cells = cols * rows;
+            let table = Table { cols, table: seed[..cells * 81].iter().map(|&x| (x % 4) as f32).collect() };
+            let mut active: Vec<bool> = seed[25 * 81..][..cells].iter().map(|&x| x % 4 != 0).collect();
+            let mut g = EdgeGrid::new(cols, rows);
+            let mut fixed = EdgeGrid::new(cols, rows);
+            fixed.h.fill(FREE);
+            fixed.v.fill(FREE);
+            let opts = OptimizeOptions { max_sweeps: sweeps, min_gain: 0.0 };
+            let mut memo = StripMemo::default();
+            for round in changes.chunks(4) {
+                // Changes: an edge recoloured (fixed to its colour, freed, or left as it was),
+                // or a cell's activity flipped.
+                for &(at, colour, what) in round {
+                    let (h, v) = (g.h.len(), g.v.len());
+                    let i = at % (h + v + cells);
+                    if i >= h + v {
+                        active[i - h - v] = !active[i - h - v];
+                        continue;
+                    }
+                    let (edge, pin) = if i < h { (&mut g.h[i], &mut fixed.h[i]) } else { (&mut g.v[i - h], &mut fixed.v[i - h]) };
+                    *edge = colour;
+                    *pin = match what {
+                        0 => colour,
+                        1 => FREE,
+                        _ if *pin == FREE => FREE,
+                        _ => colour,
+                    };
+                }
+                let k = Constraints { active: active.clone(), fixed: fixed.clone() };
+                let fresh = optimize_edges(&table, N, Some(&k), g.clone(), &opts);
+                g = optimize_edges_with(&table, N, Some(&k), g, &opts, &mut memo);
+                proptest::prop_assert_eq!(&g.h, &fresh.h);
+                proptest::prop_assert_eq!(&g.v, &fresh.v);
             }
         }
     }

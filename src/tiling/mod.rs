@@ -18,7 +18,10 @@ pub mod rd;
 mod single_scale;
 mod stop;
 
-pub use crate::edgefield::{CellCost, Constraints, EdgeGrid, FREE, OptimizeOptions, optimize_edges, scanline_edges};
+pub use crate::edgefield::{
+    CellCost, Constraints, EdgeGrid, FREE, OptimizeOptions, StripMemo, optimize_edges, optimize_edges_with,
+    scanline_edges,
+};
 pub use crate::tileset::DensityCost;
 pub use allocate::{Allocated, MAX_ALLOCATED_VARIANTS, allocate};
 pub use assemble::{combined_type, elementary_placements, elementary_type, finish_plan, nearest_variants};

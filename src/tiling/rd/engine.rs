@@ -11,7 +11,8 @@ use crate::tile::rotate_square;
 use crate::tileset::{CombinedTile, TileSet};
 use crate::tiling::perceived::{Objective, refine_perceived};
 use crate::tiling::{
-    Constraints, EdgeGrid, FREE, OptimizeOptions, Stop, combined_type, elementary_type, finish_plan, optimize_edges,
+    Constraints, EdgeGrid, FREE, OptimizeOptions, Stop, StripMemo, combined_type, elementary_type, finish_plan,
+    optimize_edges_with,
 };
 
 /// Sweeps of block and strip moves at most.
@@ -163,6 +164,9 @@ impl<'a> Engine<'a> {
         let t = self.tables();
         let mut before = self.objective(s, lambda);
         let mut strips = strips == Strips::On;
+        // The strip passes' moves that would change nothing, skipped (the same cost function
+        // throughout).
+        let mut memo = StripMemo::default();
         for _ in (0..MAX_SWEEPS).take_while(|_| !stop.requested()) {
             for phase in 0..4 {
                 let (px, py) = (phase % 2, phase / 2);
@@ -177,12 +181,13 @@ impl<'a> Engine<'a> {
             let after = if strips {
                 let old = s.edges.clone();
                 let blocks_done = self.objective(s, lambda);
-                s.edges = optimize_edges(
+                s.edges = optimize_edges_with(
                     &PaddedCost { pad, table: &self.cells },
                     self.set.colors(),
                     Some(&self.constraints(s)),
                     std::mem::replace(&mut s.edges, EdgeGrid::new(0, 0)),
                     &OptimizeOptions { max_sweeps: 2, min_gain: 1e-3 },
+                    &mut memo,
                 );
                 let stripped = self.objective(s, lambda);
                 if stripped < blocks_done * (1.0 - STRIP_GAIN) {
