@@ -81,13 +81,16 @@ fn frontier(k: usize, n: usize, sides: [u8; 4]) -> (Vec<usize>, usize, usize) {
     (pow, start, end)
 }
 
-/// One cell's moves in the path search (see [`search`]): its choices (east, south) and where each
+/// One cell's moves in the path search (see [`search`]): its choices (east, south), where each
 /// member of each group comes from in the layer before (`from[place * groups + g]`, see
-/// [`Frontier`]).
+/// [`Frontier`]), and the places any path reaches: a cell of the first row has the tile's north
+/// side above it, one of the first column its west side beside it, so the other places hold
+/// only unreachable states, which no minimum takes.
 #[derive(Clone)]
 struct CellMoves {
     choices: Vec<(usize, usize)>,
     from: Vec<u32>,
+    places: Vec<usize>,
 }
 
 /// The moves of the path searches over a k x k tile with `n` colours and sides `sides` (north,
@@ -117,7 +120,7 @@ impl Frontier {
     pub(crate) fn new(k: usize, n: usize, sides: [u8; 4]) -> Self {
         assert!(n * n <= 1 << TIE_BITS, "a group's places fit the key's tie bits (at most 16 colours)");
         let (pow, start, end) = frontier(k, n, sides);
-        let [_, east, south, west] = sides.map(|c| c as usize);
+        let [north, east, south, west] = sides.map(|c| c as usize);
         let states = pow[k] * n;
         let groups = states / (n * n);
         let unreached = u32::try_from(states).expect("the frontier's states fit a u32");
@@ -153,7 +156,9 @@ impl Frontier {
                     slot[base + offset] = (t * groups + g) as u32;
                 }
             }
-            cells.push(CellMoves { choices, from });
+            let places =
+                (0..n * n).filter(|&place| (i > 0 || place % n == north) && (j > 0 || place / n == west)).collect();
+            cells.push(CellMoves { choices, from, places });
         }
         Frontier { n, states, groups, start, end: slot[end] as usize, cells }
     }
@@ -235,17 +240,21 @@ fn search_keyed<K: Key, const BOTTLENECK: bool>(steps: &Steps, m: u32, mut back:
     let mut next = vec![unreached; states + 1];
     let mut gathered = vec![unreached; states];
     let mut step: Vec<K> = Vec::with_capacity(f.n.pow(4));
-    for (CellMoves { choices, from }, cost) in f.cells.iter().zip(&steps.cost) {
+    for (CellMoves { choices, from, places }, cost) in f.cells.iter().zip(&steps.cost) {
         let t_len = choices.len();
         // The cell's step costs under the threshold.
         step.clear();
         step.extend(cost.iter().map(|&c| if c > m { unreached } else { K::key(c as u64, 0) }));
-        for (member, &f) in gathered.iter_mut().zip(from) {
-            *member = layer[f as usize];
+        for &place in places {
+            let at = place * groups..(place + 1) * groups;
+            for (member, &f) in gathered[at.clone()].iter_mut().zip(&from[at]) {
+                *member = layer[f as usize];
+            }
         }
         for (t, lanes) in next.chunks_exact_mut(groups).take(t_len).enumerate() {
             lanes.fill(K::MAX);
-            for (place, members) in gathered.chunks_exact(groups).enumerate() {
+            for &place in places {
+                let members = &gathered[place * groups..][..groups];
                 let (r, tie) = (step[place * t_len + t], K::key(0, place));
                 for (b, &d) in lanes.iter_mut().zip(members) {
                     let joined = if BOTTLENECK { d.max(r) } else { d + r };
