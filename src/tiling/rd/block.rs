@@ -439,8 +439,7 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
         // The cells' errors per combination: from their cycle, unless given.
         let cycle = given.is_none().then(|| {
             let mut cycle = self.cell_cycle(q);
-            let errors = (0..combos).map(|combo| self.cells_cost(&mut cycle, &self.pairs(&cross, combo))).collect();
-            *computed = Some(errors);
+            *computed = Some(self.cells_errors(&mut cycle, &cross, combos));
             cycle
         });
         let errors = given.or(computed.as_deref()).expect("the cells' errors are given or computed");
@@ -503,13 +502,55 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
         (best.0, [il as u8, t.arg[top + best.1], ir as u8, b.arg[bottom + best.1]])
     }
 
-    /// The cost of [`Self::cells_cycle`] alone.
-    #[inline]
-    fn cells_cost(&self, cycle: &mut CellCycle, pairs: &Pairs) -> f32 {
-        let nn = C * C;
-        let (top, bottom) = Self::pair_minima(cycle, pairs);
-        let (t, b) = (&cycle.top.min[top..][..nn], &cycle.bottom.min[bottom..][..nn]);
-        t.iter().zip(b).fold(f32::INFINITY, |best, (t, b)| best.min(t + b))
+    /// The cost of [`Self::cells_cycle`] for each of the `combos` combinations of the cross
+    /// pairs `cross` (the index of [`QuadTable::cost`]). A combination's unit edges split into
+    /// those the top pair of cells sees (N0, N1, W0, E0) and those the bottom pair sees (S0, S1,
+    /// W1, E1), and its index is a sum over its unit edges, so the combinations are every top
+    /// colouring with every bottom one, each pair's minima looked up once per colouring.
+    fn cells_errors(&self, cycle: &mut CellCycle, cross: &[usize], combos: usize) -> Vec<f32> {
+        let (n, nn) = (C, C * C);
+        // Each unit edge's weight in the index (0 on the border, where its colour is 0).
+        let mut weight = [[0; 2]; 4];
+        for (i, &d) in cross.iter().enumerate() {
+            let w = nn.pow((cross.len() - 1 - i) as u32);
+            weight[d] = [n * w, w];
+        }
+        let colours = |d: usize| if cross.contains(&d) { n } else { 1 };
+        // Per colouring of a pair's unit edges: its part of the index and where its minima start.
+        let mut ends = |top: bool| {
+            let (side, first, second) = if top { (N, W, E) } else { (S, W, E) };
+            let (half, (cells, minima)) =
+                if top { (0, ([0, 1], &mut cycle.top)) } else { (1, ([2, 3], &mut cycle.bottom)) };
+            let mut out = Vec::new();
+            for a in 0..colours(side) {
+                for b in 0..colours(side) {
+                    for x in 0..colours(first) {
+                        for y in 0..colours(second) {
+                            let part = a * weight[side][0]
+                                + b * weight[side][1]
+                                + x * weight[first][half]
+                                + y * weight[second][half];
+                            // The cells' outer edges as in [`Self::pair_minima`]: TL (N0, W0), TR
+                            // (N1, E0); BL (S0, W1), BR (E1, S1).
+                            let outer = if top { [a * n + x, b * n + y] } else { [a * n + x, y * n + b] };
+                            let table = |i: usize| &cycle.tables[cells[i]][outer[i] * nn..][..nn];
+                            out.push((part, minima.get::<C>(outer[0] * nn + outer[1], table(0), table(1))));
+                        }
+                    }
+                }
+            }
+            out
+        };
+        let (tops, bottoms) = (ends(true), ends(false));
+        let mut errors = vec![0.0; combos];
+        for &(tp, at) in &tops {
+            let t = &cycle.top.min[at..][..nn];
+            for &(bp, ab) in &bottoms {
+                let b = &cycle.bottom.min[ab..][..nn];
+                errors[tp + bp] = t.iter().zip(b).fold(f32::INFINITY, |best, (t, b)| best.min(t + b));
+            }
+        }
+        errors
     }
 
     /// Where the top and the bottom pair's minima for the outer edges `pairs` start.
