@@ -122,12 +122,11 @@ struct CellCycle {
 
 /// A pair of cells' least cost over their shared edge (see [`pair_min`]) per outer key, each
 /// computed when first needed (a quadrant needs few of the n^4 keys): the minima of key `key`
-/// are at `slot[key] * n^2 + il * n + ir` of `min`, the shared edge attaining each at the same
-/// place of `arg`.
+/// are at `slot[key] * n^2 + il * n + ir` of `min`. The shared edge attaining one is found
+/// again when a solution needs it ([`pair_arg`]).
 struct PairMins {
     slot: Vec<u16>,
     min: Vec<f32>,
-    arg: Vec<u8>,
 }
 
 impl PairMins {
@@ -138,7 +137,7 @@ impl PairMins {
         // Room for the keys of a pair with three outer edges off the block's border (a
         // quadrant's at most), so that the minima are never moved.
         let all = n.pow(5);
-        PairMins { slot: vec![Self::NONE; n.pow(4)], min: Vec::with_capacity(all), arg: Vec::with_capacity(all) }
+        PairMins { slot: vec![Self::NONE; n.pow(4)], min: Vec::with_capacity(all) }
     }
 
     /// Where the minima of outer key `key` start, computed from the pair's tables `first` and
@@ -149,8 +148,7 @@ impl PairMins {
             self.slot[key] = (self.min.len() / nn) as u16;
             let start = self.min.len();
             self.min.resize(start + nn, f32::INFINITY);
-            self.arg.resize(start + nn, 0);
-            pair_min::<C>(first, second, &mut self.min[start..], &mut self.arg[start..]);
+            pair_min::<C>(first, second, &mut self.min[start..]);
         }
         self.slot[key] as usize * nn
     }
@@ -489,17 +487,21 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
     /// The cycle splits at iL and iR into the top pair (min over iT) and the bottom pair (min
     /// over iB), each kept per outer colouring (see [`CellCycle`]).
     fn cells_cycle(&self, cycle: &mut CellCycle, pairs: &Pairs) -> (f32, [u8; 4]) {
-        let (top, bottom) = Self::pair_minima(cycle, pairs);
+        let (n, nn) = (C, C * C);
+        let outer = Self::outer(pairs);
+        let (top, bottom) = Self::pair_minima(cycle, &outer);
         let (t, b) = (&cycle.top, &cycle.bottom);
         let mut best = (f32::INFINITY, 0);
-        for j in 0..C * C {
+        for j in 0..nn {
             let c = t.min[top + j] + b.min[bottom + j];
             if c < best.0 {
                 best = (c, j);
             }
         }
-        let (il, ir) = (best.1 / C, best.1 % C);
-        (best.0, [il as u8, t.arg[top + best.1], ir as u8, b.arg[bottom + best.1]])
+        let (il, ir) = (best.1 / n, best.1 % n);
+        let table = |i: usize| &cycle.tables[i][outer[i] * nn..][..nn];
+        let (it, ib) = (pair_arg::<C>(table(0), table(1), il, ir), pair_arg::<C>(table(2), table(3), il, ir));
+        (best.0, [il as u8, it, ir as u8, ib])
     }
 
     /// The cost of [`Self::cells_cycle`] for each of the `combos` combinations of the cross
@@ -553,17 +555,22 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
         errors
     }
 
-    /// Where the top and the bottom pair's minima for the outer edges `pairs` start.
-    #[inline]
-    fn pair_minima(cycle: &mut CellCycle, pairs: &Pairs) -> (usize, usize) {
-        let (n, nn) = (C, C * C);
-        // Each cell's outer edges (TL, TR, BL, BR) as an index in 0..n^2.
-        let outer = [
+    /// Each cell's outer edges (TL, TR, BL, BR) under the side pairs `pairs`, as an index in
+    /// 0..n^2 (see [`CellCycle`]).
+    fn outer(pairs: &Pairs) -> [usize; 4] {
+        let n = C;
+        [
             pairs[N][0] * n + pairs[W][0],
             pairs[N][1] * n + pairs[E][0],
             pairs[S][0] * n + pairs[W][1],
             pairs[E][1] * n + pairs[S][1],
-        ];
+        ]
+    }
+
+    /// Where the top and the bottom pair's minima for the cells' outer edges `outer` start.
+    #[inline]
+    fn pair_minima(cycle: &mut CellCycle, outer: &[usize; 4]) -> (usize, usize) {
+        let nn = C * C;
         let CellCycle { tables, top, bottom } = cycle;
         let table = |i: usize| &tables[i][outer[i] * nn..][..nn];
         let t = top.get::<C>(outer[0] * nn + outer[1], table(0), table(1));
@@ -728,22 +735,36 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
 }
 
 /// The least cost of a pair of cells that share one internal edge m, for each pair (a, c) of
-/// their other internal edges: `min[a * n + c] = min_m first[a * n + m] + second[m * n + c]`,
-/// with the m attaining it (the first on ties) in `arg`; `min` starts infinite.
-fn pair_min<const C: usize>(first: &[f32], second: &[f32], min: &mut [f32], arg: &mut [u8]) {
+/// their other internal edges: `min[a * n + c] = min_m first[a * n + m] + second[m * n + c]`;
+/// `min` starts infinite.
+fn pair_min<const C: usize>(first: &[f32], second: &[f32], min: &mut [f32]) {
     let n = C;
     for a in 0..n {
-        let (row, args) = (&mut min[a * n..][..n], &mut arg[a * n..][..n]);
+        let row = &mut min[a * n..][..n];
         for m in 0..n {
             let f = first[a * n + m];
-            for ((slot, at), &s) in row.iter_mut().zip(args.iter_mut()).zip(&second[m * n..][..n]) {
+            for (slot, &s) in row.iter_mut().zip(&second[m * n..][..n]) {
                 let v = f + s;
                 if v < *slot {
-                    (*slot, *at) = (v, m as u8);
+                    *slot = v;
                 }
             }
         }
     }
+}
+
+/// The shared edge m attaining [`pair_min`]'s minimum for (a, c): the first on ties, 0 when
+/// every m is infinite.
+fn pair_arg<const C: usize>(first: &[f32], second: &[f32], a: usize, c: usize) -> u8 {
+    let n = C;
+    let mut best = (f32::INFINITY, 0);
+    for m in 0..n {
+        let v = first[a * n + m] + second[m * n + c];
+        if v < best.0 {
+            best = (v, m as u8);
+        }
+    }
+    best.1
 }
 
 #[cfg(test)]
