@@ -9,6 +9,9 @@
 //! path: the least, over the colourings, of their largest cell error.
 //! Tiles with at most 12 internal edges (k <= 3) are solved by enumeration, exact for all of Eq. 1.
 
+use std::collections::HashMap;
+use std::sync::{Arc, LazyLock, Mutex};
+
 use super::{Problem, boundary};
 
 /// The bits of a search key below the path cost: the predecessor's place in its group (`w n + h`,
@@ -162,32 +165,51 @@ impl Frontier {
         }
         Frontier { n, states, groups, start, end: slot[end] as usize, cells }
     }
+
+    /// [`Self::new`], kept for the process when small (at most [`SHARED_SLOTS`] slots: the
+    /// screens, generations and refits of a tiling ask for the same few side tuples again and
+    /// again, and a frontier depends on nothing else).
+    pub(crate) fn shared(k: usize, n: usize, sides: [u8; 4]) -> Arc<Self> {
+        static KEPT: LazyLock<Mutex<HashMap<FrontierKey, Arc<Frontier>>>> = LazyLock::new(Default::default);
+        if k * k * n.pow(k as u32 + 1) > SHARED_SLOTS {
+            return Arc::new(Self::new(k, n, sides));
+        }
+        let kept = || KEPT.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(f) = kept().get(&(k, n, sides)) {
+            return f.clone();
+        }
+        let f = Arc::new(Self::new(k, n, sides));
+        kept().entry((k, n, sides)).or_insert(f).clone()
+    }
 }
+
+/// A frontier's tile size, colours and sides.
+type FrontierKey = (usize, usize, [u8; 4]);
+
+/// The most slots (cells x states) of a frontier [`Frontier::shared`] keeps: a 4 x 4 tile in 3
+/// colours has 3888; with every side tuple of every such size kept, a few MB at most.
+const SHARED_SLOTS: usize = 4096;
 
 /// The steps of the path searches over a tile (see [`Frontier`]), each cell costing
 /// `err[cell][tuple index]`: per cell, the cost of each member and choice at
 /// `cost[cell][place * choices + t]`; `narrow`, whether every path's cost fits a `u32` key.
 /// Built once, for the several searches (thresholds) of one tile.
-pub(crate) struct Steps<'f> {
-    frontier: std::borrow::Cow<'f, Frontier>,
+pub(crate) struct Steps {
+    frontier: Arc<Frontier>,
     cost: Vec<Vec<u32>>,
     narrow: bool,
 }
 
-impl Steps<'static> {
+impl Steps {
     pub(crate) fn new(k: usize, n: usize, sides: [u8; 4], err: &[Vec<u32>]) -> Self {
-        let frontier = Frontier::new(k, n, sides);
-        let (cost, narrow) = Steps::costs(&frontier, err);
-        Steps { frontier: std::borrow::Cow::Owned(frontier), cost, narrow }
+        Self::on(&Frontier::shared(k, n, sides), err)
     }
-}
 
-impl<'f> Steps<'f> {
     /// The steps of the tile of `frontier` with cells costing `err`.
-    pub(crate) fn on(frontier: &'f Frontier, err: &[Vec<u32>]) -> Self {
+    pub(crate) fn on(frontier: &Arc<Frontier>, err: &[Vec<u32>]) -> Self {
         assert_eq!(frontier.cells.len(), err.len(), "one cell cost table per cell of the frontier's tile");
         let (cost, narrow) = Steps::costs(frontier, err);
-        Steps { frontier: std::borrow::Cow::Borrowed(frontier), cost, narrow }
+        Steps { frontier: frontier.clone(), cost, narrow }
     }
 
     fn costs(f: &Frontier, err: &[Vec<u32>]) -> (Vec<Vec<u32>>, bool) {
@@ -197,10 +219,13 @@ impl<'f> Steps<'f> {
             .iter()
             .zip(err)
             .map(|(moves, cost_of)| {
-                let mut cost = Vec::with_capacity(n * n * moves.choices.len());
-                for w in 0..n {
-                    for h in 0..n {
-                        cost.extend(moves.choices.iter().map(|&(e, so)| cost_of[((h * n + e) * n + so) * n + w]));
+                // Places no path reaches cost nothing: no search reads them.
+                let mut cost = vec![0; n * n * moves.choices.len()];
+                for &place in &moves.places {
+                    let (w, h) = (place / n, place % n);
+                    let at = &mut cost[place * moves.choices.len()..][..moves.choices.len()];
+                    for (c, &(e, so)) in at.iter_mut().zip(&moves.choices) {
+                        *c = cost_of[((h * n + e) * n + so) * n + w];
                     }
                 }
                 cost

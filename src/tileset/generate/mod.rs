@@ -209,11 +209,11 @@ impl Screen {
 
 /// The moves of the exact generator's path search over a k x k tile with given sides, whatever
 /// its cells cost: built once per side tuple for the screens of many patches ([`Screen::error`]).
-pub struct Frontier(exact::Frontier);
+pub struct Frontier(std::sync::Arc<exact::Frontier>);
 
 impl Frontier {
     pub fn new(set: &TileSet, k: usize, sides: [u8; 4]) -> Self {
-        Frontier(exact::Frontier::new(k, set.colors(), sides))
+        Frontier(exact::Frontier::shared(k, set.colors(), sides))
     }
 }
 
