@@ -168,7 +168,14 @@ struct Part<'a> {
 
 impl<'a> Part<'a> {
     fn new(n: usize, row: &'a [f32], add: f64, unary: [[f64; MAX_COLORS]; 4]) -> Self {
-        let all = least(n, &unary, None, |t| row[t] as f64 + add);
+        // Inside the block (every unary cost 0, which adds nothing exactly) the least is that of
+        // the row, whose conversion and sum keep its order.
+        let inside = unary.iter().all(|u| u[..n].iter().all(|&x| x == 0.0));
+        let all = if inside {
+            row.iter().fold(f32::INFINITY, |m, &x| if x < m { x } else { m }) as f64 + add
+        } else {
+            least(n, &unary, None, |t| row[t] as f64 + add)
+        };
         Part { row, add, unary, all }
     }
 
