@@ -532,8 +532,8 @@ impl<'p, 'a, const C: usize> Solver<'p, 'a, C> {
                                 + b * weight[side][1]
                                 + x * weight[first][half]
                                 + y * weight[second][half];
-                            // The cells' outer edges as in [`Self::pair_minima`]: TL (N0, W0), TR
-                            // (N1, E0); BL (S0, W1), BR (E1, S1).
+                            // The cells' outer edges as in [`Self::outer`]: TL (N0, W0), TR (N1,
+                            // E0); BL (S0, W1), BR (E1, S1).
                             let outer = if top { [a * n + x, b * n + y] } else { [a * n + x, y * n + b] };
                             let table = |i: usize| &cycle.tables[cells[i]][outer[i] * nn..][..nn];
                             out.push((part, minima.get::<C>(outer[0] * nn + outer[1], table(0), table(1))));
