@@ -552,8 +552,8 @@ fn sweep<C: CellCost>(k: &Costs<C>, g: &mut EdgeGrid, memo: &mut StripMemo) {
             .filter(|&line| !memo.clean(line))
             .map_init(Vec::new, |back, line| (line, strip(k, g, line, back)))
             .collect();
-        // The lines of a phase share no edge: each move's changes concern moves of the other
-        // phases only.
+        // The lines of a phase share no edge: each move's changes concern the moves of the
+        // other phases and its own, which it leaves clean (its result is what it wrote).
         for (line, edges) in moves {
             apply(g, line, edges, memo);
             memo.set_clean(line);

@@ -210,7 +210,8 @@ impl State {
         let (bs, n) = (pad.block, t.colors);
         let nt = n.pow(4);
         let (x0, y0) = block_origin(pad, b);
-        // Filled cell by cell (not zeroed first: a problem is gathered for every step).
+        // Appended cell by cell rather than allocated zeroed as a whole and written over (a
+        // problem is gathered for every step).
         let mut cell = Vec::with_capacity(bs * bs * nt);
         let mut counted = vec![false; bs * bs];
         for y in 0..bs {
